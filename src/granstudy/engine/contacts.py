@@ -1,0 +1,87 @@
+"""The contact list of a packing: every touching pair once, with its static force."""
+
+import numpy as np
+
+from ._jit import jit
+from .forces import _bottom_contact
+from .neighbours import build_pairs
+
+
+@jit
+def contact_list(pos, radius, mass, width, stiffness,
+                 arc_cx, arc_cz, arc_radius, arc_half, arc_sense):
+    """All contacts with overlap > 0 and their undamped Hertz forces.
+
+    Returns
+    -------
+    a, b : int64 (C,)
+        Particle indices; ``b = -1`` is the bottom.  For particle pairs a < b.
+    fx, fz : float64 (C,)
+        Force exerted on ``a`` by ``b`` (m0 g).
+    overlap : float64 (C,)
+        delta (d).
+    arc : int64 (C,)
+        Bottom contacts: index of the arc touched (0 for flat); pairs: -1.
+    """
+    n = pos.shape[0]
+    cap = 8 * n
+    pair_idx = np.empty((cap, 2), dtype=np.int64)
+    pair_par = np.empty((cap, 4))
+    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, 0.0, stiffness,
+                                              pair_idx, pair_par)
+    n_arcs = arc_cx.shape[0]
+    size = n_pairs + n * max(n_arcs, 1)
+    a = np.empty(size, dtype=np.int64)
+    b = np.empty(size, dtype=np.int64)
+    fx = np.empty(size)
+    fz = np.empty(size)
+    ov = np.empty(size)
+    arc = np.empty(size, dtype=np.int64)
+    half_w = 0.5 * width
+    c = 0
+    for p in range(n_pairs):
+        i = pair_idx[p, 0]
+        j = pair_idx[p, 1]
+        dx = pos[i, 0] - pos[j, 0]
+        if dx > half_w:
+            dx -= width
+        elif dx < -half_w:
+            dx += width
+        dz = pos[i, 1] - pos[j, 1]
+        d = np.sqrt(dx * dx + dz * dz)
+        overlap = pair_par[p, 2] - d
+        if overlap > 0.0:
+            fn = pair_par[p, 0] * overlap * np.sqrt(overlap)
+            a[c] = i
+            b[c] = j
+            fx[c] = fn * dx / d
+            fz[c] = fn * dz / d
+            ov[c] = overlap
+            arc[c] = -1
+            c += 1
+    for i in range(n):
+        if n_arcs == 0:
+            overlap = radius[i] - pos[i, 1]
+            if overlap > 0.0:
+                a[c] = i
+                b[c] = -1
+                fx[c] = 0.0
+                fz[c] = stiffness * np.sqrt(radius[i]) * overlap * np.sqrt(overlap)
+                ov[c] = overlap
+                arc[c] = 0
+                c += 1
+            continue
+        for k in range(n_arcs):
+            overlap, nx, nz, kk = _bottom_contact(pos[i, 0], pos[i, 1], radius[i], width,
+                                                  stiffness, arc_cx[k], arc_cz[k],
+                                                  arc_radius[k], arc_half[k], arc_sense[k])
+            if overlap > 0.0 and not (nx == 0.0 and nz == 0.0):
+                fn = kk * overlap * np.sqrt(overlap)
+                a[c] = i
+                b[c] = -1
+                fx[c] = fn * nx
+                fz[c] = fn * nz
+                ov[c] = overlap
+                arc[c] = k
+                c += 1
+    return a[:c].copy(), b[:c].copy(), fx[:c].copy(), fz[:c].copy(), ov[:c].copy(), arc[:c].copy()

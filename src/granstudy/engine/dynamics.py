@@ -1,0 +1,163 @@
+"""Damped dynamics: velocity Verlet with an adaptive time step.
+
+The step is chosen anew after every force evaluation as the smallest of
+
+- ``dt_max``;
+- T / steps_per_period, with T = 2 pi / omega the period of the fastest
+  vibration, bounded (Gershgorin) by omega^2 <= 2 max_i S_i / m_i from the summed
+  contact stiffnesses S_i (see :mod:`.forces`);
+- t_c / steps_per_collision, with t_c = 3.2181 q_max^(-1/10) the Hertz contact
+  duration of the hardest impact among approaching neighbours.
+
+A positive ``fixed_dt`` replaces the rule.  Velocity-dependent damping uses the
+half-step velocity, as LAMMPS's ``nve`` does.
+"""
+
+import numpy as np
+
+from ._jit import jit
+from .forces import compute_forces, max_residual
+from .neighbours import build_pairs, max_displacement_sq, wrap_x
+
+#: Hertz contact duration t_c = HERTZ_TC (m_eff / K)^(2/5) v^(-1/5) (Johnson, Contact Mechanics).
+HERTZ_TC = 3.2181
+
+# Status codes returned by the loops (see granstudy.packing for the messages).
+DONE = 0
+OUT_OF_BUDGET = 1
+NOT_FINITE = 2
+OVERLAP_BLOWUP = 3
+ESCAPED = 4
+
+
+@jit
+def choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision):
+    """The next time step (see module doc)."""
+    if fixed_dt > 0.0:
+        return fixed_dt
+    w2 = 0.0
+    for i in range(mass.shape[0]):
+        s = stiff[i] / mass[i]
+        if s > w2:
+            w2 = s
+    dt = dt_max
+    if w2 > 0.0:
+        dt = min(dt, 2.0 * np.pi / np.sqrt(2.0 * w2) / steps_per_period)
+    if qmax > 0.0:
+        dt = min(dt, HERTZ_TC * qmax ** -0.1 / steps_per_collision)
+    return dt
+
+
+@jit
+def kinetic_energy(vel, mass):
+    """Total kinetic energy sum 1/2 m v^2 (m0 g d)."""
+    e = 0.0
+    for i in range(mass.shape[0]):
+        e += 0.5 * mass[i] * (vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+    return e
+
+
+@jit
+def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
+                 arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, floor_z,
+                 skin, fixed_dt, dt_max, steps_per_period, steps_per_collision,
+                 t_min, t_max, ke_tol, force_tol, check_every, overlap_limit, max_steps):
+    """Integrate damped dynamics in place until a stop criterion holds.
+
+    Stops with DONE when t >= t_min and either the mean kinetic energy per particle
+    is <= ``ke_tol`` (if ke_tol > 0) or the static residual max |F|/(m g), computed
+    without damping every ``check_every`` steps, is <= ``force_tol`` (if force_tol > 0).
+    Stops with OUT_OF_BUDGET at t >= t_max or after ``max_steps`` steps, NOT_FINITE
+    on a NaN/inf, OVERLAP_BLOWUP when an overlap exceeds ``overlap_limit``, and
+    ESCAPED when a particle falls below ``floor_z``.
+
+    Parameters
+    ----------
+    pos, vel : float64 (N, 2)
+        State, updated in place.
+    radius, mass : float64 (N,)
+    width, g, stiffness, gamma : float
+    arc_cx, arc_cz, arc_radius, arc_half, arc_sense : (n_arcs,)
+    bottom_top, floor_z : float
+        Highest point of the bottom; a centre below ``floor_z`` has escaped.
+    skin, fixed_dt, dt_max, steps_per_period, steps_per_collision : float
+    t_min, t_max, ke_tol, force_tol : float
+    check_every : int
+    overlap_limit : float
+    max_steps : int
+
+    Returns
+    -------
+    status, time, steps, rebuilds, last_dt, kinetic energy per particle, residual
+        residual is the last static residual computed (nan if never).
+    """
+    n = pos.shape[0]
+    force = np.zeros((n, 2))
+    stiff = np.zeros(n)
+    scratch = np.zeros((n, 2))
+    scratch_stiff = np.zeros(n)
+    cap = 16 * n
+    pair_idx = np.empty((cap, 2), dtype=np.int64)
+    pair_par = np.empty((cap, 4))
+    wrap_x(pos, width)
+    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
+                                              pair_idx, pair_par)
+    ref = pos.copy()
+    rebuilds = 1
+    half_skin_sq = (0.5 * skin) ** 2
+    max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
+                                  pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
+                                  arc_half, arc_sense, bottom_top, skin, force, stiff)
+    t = 0.0
+    step = 0
+    dt = 0.0
+    ke = kinetic_energy(vel, mass) / n
+    residual = np.nan
+    while True:
+        if t >= t_max or step >= max_steps:
+            return OUT_OF_BUDGET, t, step, rebuilds, dt, ke, residual
+        dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period,
+                       steps_per_collision)
+        for i in range(n):
+            inv_m = 0.5 * dt / mass[i]
+            vel[i, 0] += inv_m * force[i, 0]
+            vel[i, 1] += inv_m * force[i, 1]
+            pos[i, 0] += dt * vel[i, 0]
+            pos[i, 1] += dt * vel[i, 1]
+        t += dt
+        step += 1
+        if max_displacement_sq(pos, ref) > half_skin_sq:
+            wrap_x(pos, width)
+            n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
+                                                      stiffness, pair_idx, pair_par)
+            ref[:, :] = pos
+            rebuilds += 1
+        max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
+                                      pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
+                                      arc_half, arc_sense, bottom_top, skin, force, stiff)
+        ke_sum = 0.0
+        zlow = np.inf
+        for i in range(n):
+            inv_m = 0.5 * dt / mass[i]
+            vel[i, 0] += inv_m * force[i, 0]
+            vel[i, 1] += inv_m * force[i, 1]
+            ke_sum += 0.5 * mass[i] * (vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+            zlow = min(zlow, pos[i, 1])
+        ke = ke_sum / n
+        if not np.isfinite(ke) or not np.isfinite(zlow):
+            return NOT_FINITE, t, step, rebuilds, dt, ke, residual
+        if max_ov > overlap_limit:
+            return OVERLAP_BLOWUP, t, step, rebuilds, dt, max_ov, residual
+        if zlow < floor_z:
+            return ESCAPED, t, step, rebuilds, dt, zlow, residual
+        if t < t_min:
+            continue
+        if ke_tol > 0.0 and ke <= ke_tol:
+            return DONE, t, step, rebuilds, dt, ke, residual
+        if force_tol > 0.0 and step % check_every == 0:
+            compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
+                           pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
+                           arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff)
+            residual = max_residual(scratch, mass, g)
+            if residual <= force_tol:
+                return DONE, t, step, rebuilds, dt, ke, residual

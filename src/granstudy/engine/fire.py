@@ -1,0 +1,115 @@
+"""FIRE energy minimisation (Bitzek et al., PRL 97, 170201 (2006)) for the final quench.
+
+Undamped forces (the dissipation is irrelevant at rest and slows FIRE down),
+velocity Verlet steps, and the standard parameters N_min = 5, f_inc = 1.1,
+f_dec = 0.5, alpha_start = 0.1, f_alpha = 0.99.  Converged when
+max_i |F_i| / (m_i g) <= force_tol.
+"""
+
+import numpy as np
+
+from ._jit import jit
+from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP
+from .forces import compute_forces, max_residual
+from .neighbours import build_pairs, max_displacement_sq, wrap_x
+
+N_MIN = 5
+F_INC = 1.1
+F_DEC = 0.5
+ALPHA_START = 0.1
+F_ALPHA = 0.99
+
+
+@jit
+def run_fire(pos, vel, radius, mass, width, g, stiffness,
+             arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
+             dt_start, dt_max, force_tol, max_steps, overlap_limit):
+    """Minimise the energy in place until the static residual is <= ``force_tol``.
+
+    Parameters
+    ----------
+    pos : float64 (N, 2)
+        Start positions, updated in place.
+    vel : float64 (N, 2)
+        Work array; set to zero at the start.
+    radius, mass, width, g, stiffness, arc_*, bottom_top, skin
+        As in :func:`granstudy.engine.dynamics.run_dynamics`.
+    dt_start, dt_max : float
+        Initial and largest FIRE step.
+    force_tol : float
+    max_steps : int
+    overlap_limit : float
+
+    Returns
+    -------
+    status, steps, residual
+    """
+    n = pos.shape[0]
+    force = np.zeros((n, 2))
+    stiff = np.zeros(n)
+    cap = 16 * n
+    pair_idx = np.empty((cap, 2), dtype=np.int64)
+    pair_par = np.empty((cap, 4))
+    vel[:, :] = 0.0
+    wrap_x(pos, width)
+    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
+                                              pair_idx, pair_par)
+    ref = pos.copy()
+    half_skin_sq = (0.5 * skin) ** 2
+    compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0, pair_idx, pair_par,
+                   n_pairs, arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top,
+                   skin, force, stiff)
+    dt = dt_start
+    alpha = ALPHA_START
+    n_positive = 0
+    residual = max_residual(force, mass, g)
+    for step in range(max_steps + 1):
+        if not np.isfinite(residual):
+            return NOT_FINITE, step, residual
+        if residual <= force_tol:
+            return DONE, step, residual
+        if step == max_steps:
+            break
+        power = 0.0
+        v2 = 0.0
+        f2 = 0.0
+        for i in range(n):
+            power += force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1]
+            v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+            f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
+        if power > 0.0:
+            mix = alpha * np.sqrt(v2 / f2) if f2 > 0.0 else 0.0
+            for i in range(n):
+                vel[i, 0] = (1.0 - alpha) * vel[i, 0] + mix * force[i, 0]
+                vel[i, 1] = (1.0 - alpha) * vel[i, 1] + mix * force[i, 1]
+            if n_positive > N_MIN:
+                dt = min(dt * F_INC, dt_max)
+                alpha *= F_ALPHA
+            n_positive += 1
+        else:
+            n_positive = 0
+            dt *= F_DEC
+            alpha = ALPHA_START
+            vel[:, :] = 0.0
+        for i in range(n):
+            h = 0.5 * dt / mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
+            pos[i, 0] += dt * vel[i, 0]
+            pos[i, 1] += dt * vel[i, 1]
+        if max_displacement_sq(pos, ref) > half_skin_sq:
+            wrap_x(pos, width)
+            n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
+                                                      stiffness, pair_idx, pair_par)
+            ref[:, :] = pos
+        max_ov, _ = compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
+                                   pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
+                                   arc_half, arc_sense, bottom_top, skin, force, stiff)
+        if max_ov > overlap_limit:
+            return OVERLAP_BLOWUP, step, max_ov
+        for i in range(n):
+            h = 0.5 * dt / mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
+        residual = max_residual(force, mass, g)
+    return OUT_OF_BUDGET, max_steps, residual

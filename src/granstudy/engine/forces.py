@@ -1,0 +1,231 @@
+"""Contact forces: frictionless Hertz with viscous normal damping, plus gravity.
+
+For two bodies with overlap delta > 0 along the unit normal n (pointing into
+the body the force acts on), the force magnitude is
+
+    F_n = max(0, K delta^(3/2) - gamma m_eff v_n),   K = k sqrt(R_eff),
+
+with v_n the normal component of the relative velocity (positive when the bodies
+separate), m_eff = m_i m_j / (m_i + m_j) (the disk's own mass at the bottom) and
+R_eff = r_i r_j / (r_i + r_j) (r for a flat bottom, r R / (R + r) on a convex arc,
+r R / (R - r) on a concave one).  The total force is never attractive.
+
+Besides the forces, each evaluation returns what the adaptive time step needs:
+
+- per particle, the summed contact stiffness dF/d(delta) = 1.5 K sqrt(delta),
+  whose largest ratio to the mass sets the fastest vibration;
+- over approaching pairs (listed neighbours and the bottom), the largest
+  q = |v_rel|^2 (K / m_eff)^2: the Hertz contact duration of an impact at speed v
+  is t_c = 3.2181 (m_eff / K)^(2/5) v^(-1/5) = 3.2181 q^(-1/10), so the largest q
+  is the shortest possible collision.  |v_rel| bounds the normal speed from above.
+"""
+
+import numpy as np
+
+from ._jit import jit
+
+
+@jit
+def _bottom_contact(x, z, r, width, k, cx, cz, R, half, sense):
+    """Overlap, normal and stiffness K of one disk with one arc (overlap <= 0: none).
+
+    Returns (overlap, nx, nz, K); nx = nz = 0 when the nearest point of the arc's
+    circle is outside the arc's span.
+    """
+    dx = x - cx
+    dx -= width * np.floor(dx / width + 0.5)
+    dz = z - cz
+    dist = np.sqrt(dx * dx + dz * dz)
+    if dist == 0.0:
+        return -1.0, 0.0, 0.0, 0.0
+    u = R * dx / dist
+    if u < -half or u >= half:
+        return -1.0, 0.0, 0.0, 0.0
+    if sense > 0:
+        if dz <= 0.0:
+            return -1.0, 0.0, 0.0, 0.0
+        overlap = r + R - dist
+        nx = dx / dist
+        nz = dz / dist
+        reff = r * R / (R + r)
+    else:
+        if dz >= 0.0:
+            return -1.0, 0.0, 0.0, 0.0
+        overlap = r + dist - R
+        nx = -dx / dist
+        nz = -dz / dist
+        reff = r * R / (R - r)
+    return overlap, nx, nz, k * np.sqrt(reff)
+
+
+@jit
+def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
+                   pair_idx, pair_par, n_pairs,
+                   arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
+                   force, stiff):
+    """Total force on every particle (contacts, bottom, gravity).
+
+    Parameters
+    ----------
+    pos, vel : float64 (N, 2)
+        Positions and velocities (d, sqrt(g d)).
+    radius, mass : float64 (N,)
+    width, g, stiffness, gamma : float
+        Period W, gravity, Hertz k, damping gamma (0 for static forces).
+    pair_idx, pair_par, n_pairs
+        The Verlet list (see :mod:`.neighbours`).
+    arc_cx, arc_cz, arc_radius, arc_half, arc_sense : (n_arcs,)
+        Bottom profile; n_arcs = 0 is the flat bottom z = 0.
+    bottom_top : float
+        Highest point of the profile (d): disks above it plus their radius skip the bottom.
+    skin : float
+        Approaching bodies closer than this count for the collision bound.
+    force : float64 (N, 2)
+        Output: total force (m0 g).
+    stiff : float64 (N,)
+        Output: summed contact stiffness dF/d(delta) of each particle.
+
+    Returns
+    -------
+    max_overlap : float
+        Largest overlap of any contact (d).
+    qmax : float
+        Largest collision constant q of any approaching pair (see module doc).
+    """
+    n = pos.shape[0]
+    half_w = 0.5 * width
+    for i in range(n):
+        force[i, 0] = 0.0
+        force[i, 1] = -mass[i] * g
+        stiff[i] = 0.0
+    max_overlap = 0.0
+    qmax = 0.0
+    for p in range(n_pairs):
+        i = pair_idx[p, 0]
+        j = pair_idx[p, 1]
+        dx = pos[i, 0] - pos[j, 0]
+        if dx > half_w:
+            dx -= width
+        elif dx < -half_w:
+            dx += width
+        dz = pos[i, 1] - pos[j, 1]
+        dvx = vel[i, 0] - vel[j, 0]
+        dvz = vel[i, 1] - vel[j, 1]
+        d2 = dx * dx + dz * dz
+        rs = pair_par[p, 2]
+        if d2 < rs * rs:
+            kk = pair_par[p, 0]
+            d = np.sqrt(d2)
+            overlap = rs - d
+            nx = dx / d
+            nz = dz / d
+            sq = np.sqrt(overlap)
+            fn = kk * overlap * sq - gamma * pair_par[p, 1] * (dvx * nx + dvz * nz)
+            if fn > 0.0:
+                force[i, 0] += fn * nx
+                force[i, 1] += fn * nz
+                force[j, 0] -= fn * nx
+                force[j, 1] -= fn * nz
+            kl = 1.5 * kk * sq
+            stiff[i] += kl
+            stiff[j] += kl
+            if overlap > max_overlap:
+                max_overlap = overlap
+        if dvx * dx + dvz * dz < 0.0:
+            q = (dvx * dvx + dvz * dvz) * pair_par[p, 3]
+            if q > qmax:
+                qmax = q
+    n_arcs = arc_cx.shape[0]
+    for i in range(n):
+        r = radius[i]
+        gap_top = pos[i, 1] - r - bottom_top
+        if gap_top > skin:
+            continue
+        vx = vel[i, 0]
+        vz = vel[i, 1]
+        if n_arcs == 0:
+            overlap = r - pos[i, 1]
+            kk = stiffness * np.sqrt(r)
+            if overlap > 0.0:
+                sq = np.sqrt(overlap)
+                fn = kk * overlap * sq - gamma * mass[i] * vz
+                if fn > 0.0:
+                    force[i, 1] += fn
+                stiff[i] += 1.5 * kk * sq
+                if overlap > max_overlap:
+                    max_overlap = overlap
+            if vz < 0.0:
+                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 2
+                if q > qmax:
+                    qmax = q
+            continue
+        for a in range(n_arcs):
+            overlap, nx, nz, kk = _bottom_contact(pos[i, 0], pos[i, 1], r, width, stiffness,
+                                                  arc_cx[a], arc_cz[a], arc_radius[a],
+                                                  arc_half[a], arc_sense[a])
+            if nx == 0.0 and nz == 0.0:
+                continue
+            vn = vx * nx + vz * nz
+            if overlap > 0.0:
+                sq = np.sqrt(overlap)
+                fn = kk * overlap * sq - gamma * mass[i] * vn
+                if fn > 0.0:
+                    force[i, 0] += fn * nx
+                    force[i, 1] += fn * nz
+                stiff[i] += 1.5 * kk * sq
+                if overlap > max_overlap:
+                    max_overlap = overlap
+            if vn < 0.0 and overlap > -skin:
+                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 2
+                if q > qmax:
+                    qmax = q
+    return max_overlap, qmax
+
+
+@jit
+def max_residual(force, mass, g):
+    """max_i |F_i| / (m_i g): the static test's measure (dimensionless)."""
+    m = 0.0
+    for i in range(force.shape[0]):
+        f2 = force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
+        res = np.sqrt(f2) / (mass[i] * g)
+        if res > m:
+            m = res
+    return m
+
+
+@jit
+def potential_energy(pos, radius, mass, width, g, stiffness, pair_idx, pair_par, n_pairs,
+                     arc_cx, arc_cz, arc_radius, arc_half, arc_sense):
+    """Gravitational plus Hertz elastic energy, sum of m g z + (2/5) K delta^(5/2) (m0 g d)."""
+    e = 0.0
+    n = pos.shape[0]
+    half_w = 0.5 * width
+    for i in range(n):
+        e += mass[i] * g * pos[i, 1]
+    for p in range(n_pairs):
+        i = pair_idx[p, 0]
+        j = pair_idx[p, 1]
+        dx = pos[i, 0] - pos[j, 0]
+        if dx > half_w:
+            dx -= width
+        elif dx < -half_w:
+            dx += width
+        dz = pos[i, 1] - pos[j, 1]
+        overlap = pair_par[p, 2] - np.sqrt(dx * dx + dz * dz)
+        if overlap > 0.0:
+            e += 0.4 * pair_par[p, 0] * overlap**2.5
+    n_arcs = arc_cx.shape[0]
+    for i in range(n):
+        if n_arcs == 0:
+            overlap = radius[i] - pos[i, 1]
+            if overlap > 0.0:
+                e += 0.4 * stiffness * np.sqrt(radius[i]) * overlap**2.5
+            continue
+        for a in range(n_arcs):
+            overlap, nx, nz, kk = _bottom_contact(pos[i, 0], pos[i, 1], radius[i], width,
+                                                  stiffness, arc_cx[a], arc_cz[a],
+                                                  arc_radius[a], arc_half[a], arc_sense[a])
+            if overlap > 0.0:
+                e += 0.4 * kk * overlap**2.5
+    return e

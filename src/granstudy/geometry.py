@@ -1,0 +1,208 @@
+"""Bottom shapes: the flat line z = 0, or a periodic sequence of circular arcs.
+
+Every arc is symmetric within its span and ends at z = 0 on both sides, so the
+profile is continuous.  A *convex* arc (a hill) is the top of a circle whose
+centre lies below z = 0; a *concave* arc (a valley) is the bottom of a circle
+whose centre lies above.  The study's profile (STUDY.md section 1) is a convex
+arc on [0, W/2) followed by a concave arc of the same radius on [W/2, W): the
+two meet at z = 0 with equal slopes.  Two convex arcs meet in a *cusp* (a
+concave corner, where a disk can touch both arcs at once).  A join that forms a
+peak (a convex corner, e.g. two concave arcs) is refused: a Hertzian contact
+with a sharp corner has zero stiffness.
+
+A disk touches arc k when the point of the arc's circle nearest to its centre
+lies within the arc's span (half-open, [x0, x1)), so at a smooth join exactly
+one arc claims the contact and in a cusp both do.
+
+This module holds the profile as plain arrays (:class:`BottomProfile`) for the
+kernels, plus slow, obvious NumPy versions of the profile height and of the
+disk-bottom contact, used by the checker and the tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Arc, Bottom, ConfigError
+
+#: Slopes closer than this count as equal (a smooth join).
+_SLOPE_TOL = 1e-9
+
+CONVEX = 1
+CONCAVE = -1
+
+
+@dataclass(frozen=True)
+class BottomProfile:
+    """A bottom profile over one period, as arrays.
+
+    Attributes
+    ----------
+    width : float
+        Period W (d).
+    shape : str
+        ``flat`` or ``arcs``.
+    x0, x1 : ndarray, shape (n_arcs,)
+        Span of each arc, x0[0] = 0, x1[-1] = W (d).
+    cx, cz : ndarray, shape (n_arcs,)
+        Centre of each arc's circle (d).
+    radius : ndarray, shape (n_arcs,)
+        Radius of curvature of each arc (d).
+    sense : ndarray of int64, shape (n_arcs,)
+        +1 convex (hill), -1 concave (valley).
+    """
+
+    width: float
+    shape: str
+    x0: np.ndarray
+    x1: np.ndarray
+    cx: np.ndarray
+    cz: np.ndarray
+    radius: np.ndarray
+    sense: np.ndarray
+
+    @classmethod
+    def from_bottom(cls, bottom: Bottom, width: float) -> BottomProfile:
+        """Build the profile of ``bottom`` over the period ``width``; refuse peak corners."""
+        arcs: tuple[Arc, ...] = bottom.arc_sequence(width)
+        n = len(arcs)
+        x0 = np.zeros(n)
+        x1 = np.zeros(n)
+        cx = np.zeros(n)
+        cz = np.zeros(n)
+        rad = np.zeros(n)
+        sense = np.zeros(n, dtype=np.int64)
+        left = 0.0
+        for k, arc in enumerate(arcs):
+            half = arc.span / 2
+            x0[k], x1[k] = left, left + arc.span
+            cx[k] = left + half
+            s = CONVEX if arc.sense == "convex" else CONCAVE
+            cz[k] = -s * math.sqrt(arc.radius**2 - half**2)
+            rad[k], sense[k] = arc.radius, s
+            left += arc.span
+        if n:
+            x1[-1] = width  # exact period despite rounding in the running sum
+        profile = cls(width, bottom.shape, x0, x1, cx, cz, rad, sense)
+        profile._refuse_peaks()
+        return profile
+
+    @property
+    def n_arcs(self) -> int:
+        return len(self.radius)
+
+    def _end_slopes(self, k: int) -> tuple[float, float]:
+        """Slope dz/dx at the left and right end of arc k."""
+        half = (self.x1[k] - self.x0[k]) / 2
+        t = half / math.sqrt(self.radius[k] ** 2 - half**2)
+        # convex: rising at the left end, falling at the right; concave: the opposite
+        return (self.sense[k] * t, -self.sense[k] * t)
+
+    def join_kinds(self) -> list[str]:
+        """Kind of each join, the join at the left end of arc k first: smooth, cusp or peak."""
+        kinds = []
+        for k in range(self.n_arcs):
+            left_slope = self._end_slopes(k - 1)[1]  # right end of the previous arc (periodic)
+            right_slope = self._end_slopes(k)[0]
+            if abs(right_slope - left_slope) <= _SLOPE_TOL * max(1.0, abs(left_slope)):
+                kinds.append("smooth")
+            elif right_slope > left_slope:
+                kinds.append("cusp")
+            else:
+                kinds.append("peak")
+        return kinds
+
+    def _refuse_peaks(self) -> None:
+        for k, kind in enumerate(self.join_kinds()):
+            if kind == "peak":
+                raise ConfigError(
+                    f"bottom.arcs: the join at x = {self.x0[k]:g} is a peak (a convex corner); "
+                    "a disk cannot rest on a sharp corner. Allowed joins: smooth (convex next "
+                    "to concave of the same radius and span) or cusps (two convex arcs)")
+
+    @property
+    def max_height(self) -> float:
+        """Highest point of the profile (d)."""
+        if self.n_arcs == 0:
+            return 0.0
+        tops = self.cz + self.radius
+        return float(max(0.0, np.max(np.where(self.sense == CONVEX, tops, 0.0))))
+
+    @property
+    def min_height(self) -> float:
+        """Lowest point of the profile (d)."""
+        if self.n_arcs == 0:
+            return 0.0
+        bottoms = self.cz - self.radius
+        return float(min(0.0, np.min(np.where(self.sense == CONCAVE, bottoms, 0.0))))
+
+    def arc_index(self, x: np.ndarray) -> np.ndarray:
+        """Index of the arc spanning each x (periodic); 0 everywhere for a flat bottom."""
+        xw = np.mod(np.asarray(x, dtype=float), self.width)
+        if self.n_arcs == 0:
+            return np.zeros(xw.shape, dtype=np.int64)
+        return np.clip(np.searchsorted(self.x1, xw, side="right"), 0, self.n_arcs - 1)
+
+    def height(self, x: np.ndarray) -> np.ndarray:
+        """Profile height z_b(x) (d), periodic in x."""
+        xw = np.mod(np.asarray(x, dtype=float), self.width)
+        if self.n_arcs == 0:
+            return np.zeros_like(xw)
+        k = self.arc_index(xw)
+        dx = xw - self.cx[k]
+        root = np.sqrt(np.maximum(self.radius[k] ** 2 - dx**2, 0.0))
+        return self.cz[k] + self.sense[k] * root
+
+    def slope(self, x: np.ndarray) -> np.ndarray:
+        """Profile slope dz_b/dx, periodic in x."""
+        xw = np.mod(np.asarray(x, dtype=float), self.width)
+        if self.n_arcs == 0:
+            return np.zeros_like(xw)
+        k = self.arc_index(xw)
+        dx = xw - self.cx[k]
+        return -self.sense[k] * dx / np.sqrt(self.radius[k] ** 2 - dx**2)
+
+    def effective_radius(self, r: np.ndarray, arc: np.ndarray) -> np.ndarray:
+        """R_eff of a disk of radius r touching arc ``arc`` (flat: r)."""
+        r = np.asarray(r, dtype=float)
+        if self.n_arcs == 0:
+            return r.copy()
+        R = self.radius[arc]
+        return r * R / (R + self.sense[arc] * r)
+
+    def contacts(self, x: float, z: float, r: float) -> list[tuple[int, float, float, float]]:
+        """All contacts of one disk with the bottom, the slow obvious way.
+
+        Returns
+        -------
+        list of (arc, overlap, nx, nz)
+            ``arc`` the index of the arc touched (0 for flat), ``overlap`` > 0 (d),
+            (nx, nz) the unit normal pointing from the bottom into the disk.
+        """
+        if self.n_arcs == 0:
+            return [(0, r - z, 0.0, 1.0)] if z < r else []
+        found = []
+        for k in range(self.n_arcs):
+            half = (self.x1[k] - self.x0[k]) / 2
+            dx = (x - self.cx[k] + self.width / 2) % self.width - self.width / 2
+            dz = z - self.cz[k]
+            dist = math.hypot(dx, dz)
+            if dist == 0.0:
+                continue
+            u = self.radius[k] * dx / dist  # contact point relative to the arc's centre line
+            if not (-half <= u < half):
+                continue
+            if self.sense[k] == CONVEX:
+                overlap = r + self.radius[k] - dist
+                ok = dz > 0
+                nx, nz = dx / dist, dz / dist
+            else:
+                overlap = r + dist - self.radius[k]
+                ok = dz < 0
+                nx, nz = -dx / dist, -dz / dist
+            if ok and overlap > 0:
+                found.append((k, overlap, nx, nz))
+        return found
