@@ -1,0 +1,143 @@
+"""Independent verification of a packing file (``granstudy check``).
+
+Nothing here calls the numba engine: the contacts are found again by a brute
+force O(N^2) NumPy search (minimum image in x) and the slow per-disk bottom
+contact of :mod:`granstudy.geometry`, the Hertz forces are recomputed from the
+positions, and the static test is redone from the stored forces.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import xarray as xr
+
+from .dataset import DatasetError, contract_problems
+from .geometry import BottomProfile
+from .params import G, Arc, Bottom
+
+#: Relative tolerance for recomputed forces, overlaps and residuals.
+RTOL = 1e-7
+
+
+def profile_of(ds: xr.Dataset) -> BottomProfile:
+    """The bottom profile a packing file describes."""
+    width = float(ds.attrs["width"])
+    if ds.attrs["bottom"] == "flat":
+        return BottomProfile.from_bottom(Bottom(), width)
+    arcs = tuple(
+        Arc(float(R), "convex" if s > 0 else "concave", float(x1 - x0))
+        for x0, x1, R, s in zip(ds["arc_x0"].values, ds["arc_x1"].values,
+                                ds["arc_curvature_radius"].values, ds["arc_sense"].values)
+    )
+    return BottomProfile.from_bottom(Bottom("arcs", arcs=arcs), width)
+
+
+def brute_force_pairs(x: np.ndarray, z: np.ndarray, r: np.ndarray, width: float):
+    """All touching pairs i < j by an O(N^2) search: (i, j, dx, dz, overlap) with d = p_i - p_j."""
+    dx = x[:, None] - x[None, :]
+    dx -= width * np.round(dx / width)
+    dz = z[:, None] - z[None, :]
+    dist = np.hypot(dx, dz)
+    overlap = r[:, None] + r[None, :] - dist
+    i, j = np.nonzero(np.triu(overlap > 0, k=1))
+    return i, j, dx[i, j], dz[i, j], overlap[i, j]
+
+
+def problems(ds: xr.Dataset) -> list[str]:
+    """Everything wrong with a packing Dataset (empty when it passes)."""
+    found = contract_problems(ds)
+    if found:
+        return found
+    x, z = ds["x"].values, ds["z"].values
+    r, m = ds["radius"].values, ds["mass"].values
+    a, b = ds["a"].values.astype(np.int64), ds["b"].values.astype(np.int64)
+    fx, fz, ov = ds["fx"].values, ds["fz"].values, ds["overlap"].values
+    width, k = float(ds.attrs["width"]), float(ds.attrs["stiffness"])
+    n = len(x)
+    profile = profile_of(ds)
+
+    # the contact list: every touching pair exactly once
+    pairs = b >= 0
+    key = np.minimum(a, b)[pairs] * n + np.maximum(a, b)[pairs]
+    if np.unique(key).size != key.size:
+        found.append("a particle pair appears more than once in the contact list")
+    i, j, dx, dz, overlap = brute_force_pairs(x, z, r, width)
+    expected = i * n + j
+    missing = np.setdiff1d(expected, key)
+    extra = np.setdiff1d(key, expected)
+    if missing.size:
+        found.append(f"{missing.size} touching pairs missing from the contact list "
+                     f"(e.g. {missing[0] // n}-{missing[0] % n})")
+    if extra.size:
+        found.append(f"{extra.size} listed pairs do not touch (e.g. {extra[0] // n}-{extra[0] % n})")
+
+    # Hertz law on the pairs: force on a by b = K delta^1.5 along (p_a - p_b)/|p_a - p_b|
+    order = {int(e): q for q, e in enumerate(expected)}
+    sel = np.nonzero(pairs)[0]
+    for c in sel:
+        q = order.get(int(min(a[c], b[c]) * n + max(a[c], b[c])))
+        if q is None:
+            continue
+        sign = 1.0 if a[c] == i[q] else -1.0  # dx is p_i - p_j
+        d = np.hypot(dx[q], dz[q])
+        reff = r[i[q]] * r[j[q]] / (r[i[q]] + r[j[q]])
+        fn = k * np.sqrt(reff) * overlap[q] ** 1.5
+        want = (sign * fn * dx[q] / d, sign * fn * dz[q] / d)
+        if not (np.isclose(ov[c], overlap[q], rtol=RTOL, atol=1e-12)
+                and np.allclose((fx[c], fz[c]), want, rtol=RTOL, atol=1e-9 * max(fn, 1.0))):
+            found.append(f"contact {c} ({a[c]}-{b[c]}): force or overlap breaks the Hertz law")
+            break
+
+    # bottom contacts against the slow geometry
+    bottom_listed = {}
+    for c in np.nonzero(~pairs)[0]:
+        bottom_listed.setdefault(int(a[c]), []).append(c)
+    near = np.nonzero(z - r <= profile.max_height)[0]
+    for p in near:
+        want = profile.contacts(float(x[p]), float(z[p]), float(r[p]))
+        have = bottom_listed.pop(int(p), [])
+        if len(want) != len(have):
+            found.append(f"particle {p}: {len(want)} bottom contact(s) expected, {len(have)} listed")
+            break
+        for (arc, delta, nx, nz), c in zip(want, sorted(have, key=lambda c: ds["arc"].values[c])):
+            reff = profile.effective_radius(r[p], np.array(arc))
+            fn = k * np.sqrt(reff) * delta**1.5
+            if not (np.isclose(ov[c], delta, rtol=RTOL, atol=1e-12)
+                    and np.allclose((fx[c], fz[c]), (fn * nx, fn * nz), rtol=RTOL,
+                                    atol=1e-9 * max(fn, 1.0))):
+                found.append(f"bottom contact of particle {p}: force or overlap breaks the Hertz law")
+                break
+    if bottom_listed:
+        p = next(iter(bottom_listed))
+        found.append(f"particle {p} is listed on the bottom but does not touch it")
+
+    # heights
+    if not np.allclose(ds["h"].values, z - profile.height(x), rtol=0, atol=1e-9):
+        found.append("h differs from z minus the bottom height beneath")
+
+    # static equilibrium from the stored forces
+    inner = b >= 0
+    net_x = np.bincount(a, fx, n) - np.bincount(b[inner], fx[inner], n)
+    net_z = np.bincount(a, fz, n) - np.bincount(b[inner], fz[inner], n) - m * G
+    residual = float(np.max(np.hypot(net_x, net_z) / (m * G)))
+    tol = float(ds.attrs.get("force_tol", 1e-9))
+    if not residual <= tol:
+        found.append(f"not static: max |net force| / (m g) = {residual:.3g} > force_tol {tol:.3g}")
+    stored = float(ds.attrs["max_residual"])
+    if not np.isclose(residual, stored, rtol=1e-3, atol=1e-15):
+        found.append(f"max_residual attribute {stored:.3g} differs from the recomputed {residual:.3g}")
+    return found
+
+
+def check_file(path: str | os.PathLike) -> list[str]:
+    """Problems of the packing file at ``path``; raises DatasetError if it cannot be read."""
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such file") from None
+    except Exception as err:
+        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
+    return problems(ds)

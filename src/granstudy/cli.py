@@ -1,0 +1,94 @@
+"""Command line: ``granstudy simulate`` writes packings, ``granstudy check`` verifies them."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from . import config as cfg
+    from .params import ConfigError
+
+    try:
+        conf = cfg.load(args.config)
+        scenario = cfg.scenario(conf, args.scenario)
+    except ConfigError as err:
+        print(f"granstudy simulate: {err}", file=sys.stderr)
+        return 2
+    if len(args.seed) > 1 and "{seed}" not in args.output:
+        print("granstudy simulate: with several seeds, --output must contain '{seed}'",
+              file=sys.stderr)
+        return 2
+    if any(s < 0 for s in args.seed):
+        print("granstudy simulate: --seed must be >= 0", file=sys.stderr)
+        return 2
+
+    from .dataset import packing_to_dataset, write_netcdf
+    from .packing import PackingError, make_packing
+
+    failed = []
+    for seed in args.seed:
+        out = Path(args.output.format(seed=seed, scenario=scenario.name))
+        tic = time.perf_counter()
+        try:
+            packing = make_packing(scenario, seed)
+        except PackingError as err:
+            print(f"granstudy simulate: {err}", file=sys.stderr)
+            failed.append(seed)
+            continue
+        write_netcdf(packing_to_dataset(packing), out)
+        log = packing.log
+        print(f"{scenario.name} seed {seed}: {time.perf_counter() - tic:.2f} s; settle "
+              f"{log.settle_time:.1f} time units in {log.settle_steps} steps "
+              f"({log.wall_settle:.2f} s), quench {log.quench_steps} steps "
+              f"({log.wall_quench:.2f} s); residual {packing.max_residual:.2e}; "
+              f"{len(packing.contacts.a)} contacts -> {out}", flush=True)
+    if failed:
+        print(f"granstudy simulate: failed seeds: {' '.join(map(str, failed))}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    from .check import check_file
+    from .dataset import DatasetError
+
+    status = 0
+    for path in args.paths:
+        tic = time.perf_counter()
+        try:
+            found = check_file(path)
+        except DatasetError as err:
+            print(f"FAIL {err}")
+            status = 1
+            continue
+        if found:
+            status = 1
+            print(f"FAIL {path}: " + "; ".join(found))
+        else:
+            print(f"ok   {path} ({time.perf_counter() - tic:.2f} s)")
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="granstudy", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    sim = sub.add_parser("simulate", help="make verified static packings")
+    sim.add_argument("--config", required=True, help="configuration YAML")
+    sim.add_argument("--scenario", required=True, help="scenario name in the configuration")
+    sim.add_argument("--seed", required=True, type=int, nargs="+", help="seed(s), >= 0")
+    sim.add_argument("--output", required=True,
+                     help="output netCDF path; may contain {seed} and {scenario}")
+    sim.set_defaults(func=_simulate)
+    chk = sub.add_parser("check", help="verify packing files against the contract and the physics")
+    chk.add_argument("paths", nargs="+")
+    chk.set_defaults(func=_check)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,156 @@
+"""YAML configuration -> validated, frozen parameter objects.
+
+Three layers of checking, all before any compute starts:
+
+1. the YAML itself (duplicate keys are refused: PyYAML would silently keep the last);
+2. the JSON schema ``data/config.schema.yaml`` (also ``workflow/schemas/``): types,
+   unknown keys, ranges;
+3. the parameter objects' own physics checks (:mod:`granstudy.params`).
+
+Every error is a :class:`~granstudy.params.ConfigError` that names the field.
+"""
+
+from __future__ import annotations
+
+import copy
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import yaml
+
+from .params import Arc, Bottom, BottomLayer, ConfigError, Material, Protocol, Scenario
+
+SCHEMA_RESOURCE = "config.schema.yaml"
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A SafeLoader that refuses duplicate mapping keys."""
+
+
+def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise ConfigError(f"duplicate key {key!r} (line {key_node.start_mark.line + 1}): "
+                              "each key, scenario names included, may appear once")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML file, refusing duplicate keys."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read the configuration ({err.strerror})") from None
+    try:
+        data = yaml.load(text, Loader=_StrictLoader)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: the configuration must be a mapping with a 'scenarios' key")
+    return data
+
+
+@cache
+def schema() -> dict[str, Any]:
+    """The configuration's JSON schema."""
+    text = resources.files("granstudy").joinpath("data", SCHEMA_RESOURCE).read_text()
+    return yaml.safe_load(text)
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    where = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+    if error.validator == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed)) if isinstance(error.instance, dict) else []
+        hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
+        return f"{where}: unknown key(s) {', '.join(map(repr, extra))}{hint}"
+    if error.validator == "propertyNames":
+        return (f"{where}: scenario name {error.instance!r} is not a safe file-name component "
+                "(letters, digits, '_' and '-', starting with a letter or digit)")
+    return f"{where}: {error.message}"
+
+
+def validate(config: dict[str, Any]) -> None:
+    """Check ``config`` against the schema and build every scenario; raise ConfigError."""
+    validator = jsonschema.Draft202012Validator(schema())
+    errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
+    if errors:
+        raise ConfigError("invalid configuration:\n  " + "\n  ".join(_describe(e) for e in errors))
+    names = set(config["scenarios"])
+    for key in ("study", "protocol_comparison"):
+        for name in config.get(key, []):
+            if name not in names:
+                raise ConfigError(f"{key}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}")
+    for fig, name in config.get("figures", {}).items():
+        if name not in names:
+            raise ConfigError(f"figures.{fig}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}")
+    for name in config["scenarios"]:
+        scenario(config, name)
+
+
+def merged_entry(config: dict[str, Any], name: str) -> dict[str, Any]:
+    """The scenario's entry with the defaults filled in (protocol merges key by key)."""
+    if name not in config.get("scenarios", {}):
+        known = ", ".join(sorted(config.get("scenarios", {})))
+        raise ConfigError(f"unknown scenario {name!r}; defined: {known}")
+    entry = copy.deepcopy(config.get("defaults", {}))
+    own = config["scenarios"][name] or {}
+    for key, value in own.items():
+        if key == "protocol":
+            entry.setdefault("protocol", {}).update(value)
+        else:
+            entry[key] = copy.deepcopy(value)
+    return entry
+
+
+def scenario(config: dict[str, Any], name: str) -> Scenario:
+    """Build the frozen :class:`Scenario` ``name`` from a schema-valid config."""
+    entry = merged_entry(config, name)
+    try:
+        bottom_cfg = entry.get("bottom", {"shape": "flat"})
+        bottom = Bottom(
+            shape=bottom_cfg["shape"],
+            arc_radius=bottom_cfg.get("arc_radius"),
+            arcs=tuple(Arc(**a) for a in bottom_cfg.get("arcs", ())),
+        )
+        layer_cfg = entry.get("bottom_layer")
+        layer = None
+        if layer_cfg is not None:
+            layer = BottomLayer(layer_cfg["n_particles"], layer_cfg["radius"]["min"],
+                                layer_cfg["radius"]["max"])
+        material = Material(**{k: entry[k] for k in ("deformation", "damping") if k in entry})
+        protocol = Protocol(**entry.get("protocol", {}))
+        radius = entry.get("radius", {})
+        kwargs = {k: entry[k] for k in ("n_particles", "width", "realizations") if k in entry}
+        if "min" in radius:
+            kwargs["radius_min"] = radius["min"]
+        if "max" in radius:
+            kwargs["radius_max"] = radius["max"]
+        return Scenario(name=name, bottom=bottom, material=material, protocol=protocol,
+                        bottom_layer=layer, **kwargs)
+    except ConfigError as err:
+        raise ConfigError(f"scenarios.{name}.{err}") from None
+    except TypeError as err:  # a key the schema let through but a dataclass refuses
+        raise ConfigError(f"scenarios.{name}: {err}") from None
+
+
+def load(path: str | Path) -> dict[str, Any]:
+    """Read and fully validate a configuration file; return the config mapping."""
+    config = load_yaml(path)
+    try:
+        validate(config)
+    except ConfigError as err:
+        raise ConfigError(f"{path}: {err}") from None
+    return config

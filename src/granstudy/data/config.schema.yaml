@@ -1,0 +1,161 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: granstudy configuration
+description: >
+  The study's configuration. Units: lengths in mean particle diameters d, time in
+  sqrt(d/g), mass in m0 (disk of radius 0.5), forces in m0 g. A scenario entry
+  overrides `defaults`; `protocol` merges key by key, every other key (bottom
+  included) replaces the default as a whole.
+type: object
+additionalProperties: false
+required: [scenarios]
+properties:
+  defaults:
+    description: Parameters shared by every scenario unless the scenario sets them.
+    $ref: "#/$defs/scenario_fields"
+  scenarios:
+    description: Scenario name -> its parameters. The name is a file-name component.
+    type: object
+    minProperties: 1
+    propertyNames:
+      pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"
+      maxLength: 64
+    additionalProperties:
+      $ref: "#/$defs/scenario_fields"
+  study:
+    description: Scenarios the default run (`snakemake` with no target) makes; default all.
+    type: array
+    items: {type: string}
+    uniqueItems: true
+  figures:
+    description: Which scenario each figure reads.
+    type: object
+    additionalProperties: false
+    properties:
+      polydisperse:
+        description: Scenario of figures 1-3.
+        type: string
+      weakpoly_flat:
+        description: Flat-bottom scenario of figure 4.
+        type: string
+      weakpoly_curved:
+        description: Curved-bottom scenario of figure 4.
+        type: string
+  protocol_comparison:
+    description: >
+      Scenarios compared in the protocol-sensitivity table (the first is the reference
+      protocol); made only when the table is asked for.
+    type: array
+    items: {type: string}
+    uniqueItems: true
+  analysis:
+    $ref: "#/$defs/analysis"
+  workflow:
+    type: object
+    additionalProperties: false
+    properties:
+      batch_size:
+        description: Packings made by one simulate job (amortises start-up and JIT load).
+        type: integer
+        minimum: 1
+        default: 1
+
+$defs:
+  range:
+    type: object
+    additionalProperties: false
+    required: [min, max]
+    properties:
+      min: {type: number, exclusiveMinimum: 0, description: "smallest value (d)"}
+      max: {type: number, exclusiveMinimum: 0, description: "largest value (d)"}
+  arc:
+    type: object
+    additionalProperties: false
+    required: [radius, sense, span]
+    properties:
+      radius: {type: number, exclusiveMinimum: 0, description: "radius of curvature R (d)"}
+      sense: {enum: [convex, concave], description: "convex: a hill; concave: a valley"}
+      span: {type: number, exclusiveMinimum: 0, description: "horizontal extent (d)"}
+  bottom:
+    type: object
+    additionalProperties: false
+    required: [shape]
+    properties:
+      shape:
+        enum: [flat, arcs]
+        description: "flat: the line z = 0; arcs: a periodic sequence of circular arcs"
+      arc_radius:
+        type: number
+        exclusiveMinimum: 0
+        description: "arcs: the study's convex arc on [0, W/2) and concave arc on [W/2, W), this radius (d)"
+      arcs:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/arc"}
+        description: "arcs: an explicit sequence over one period from x = 0; spans add up to the width"
+  scenario_fields:
+    type: object
+    additionalProperties: false
+    properties:
+      realizations:
+        type: integer
+        minimum: 1
+        description: "number of packings (seeds 0 .. realizations - 1)"
+      n_particles: {type: integer, minimum: 1, maximum: 1000000, default: 1180, description: "N, number of disks"}
+      width: {type: number, exclusiveMinimum: 0, default: 24.0, description: "container width W (d), periodic"}
+      radius:
+        $ref: "#/$defs/range"
+        description: "radii drawn uniformly from [min, max] (d); default [0.4, 0.6]"
+      deformation:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.1
+        default: 1.0e-3
+        description: "epsilon: overlap / d of a radius-0.5 disk resting on a flat bottom"
+      damping:
+        type: number
+        minimum: 0
+        default: 20.0
+        description: "gamma (1/time): normal damping -gamma m_eff v_n"
+      bottom: {$ref: "#/$defs/bottom"}
+      bottom_layer:
+        type: object
+        additionalProperties: false
+        required: [n_particles, radius]
+        description: "a first row of different disks laid on the bottom before the gas settles"
+        properties:
+          n_particles: {type: integer, minimum: 1, description: "disks in the row (part of N)"}
+          radius: {$ref: "#/$defs/range"}
+      protocol: {$ref: "#/$defs/protocol"}
+  protocol:
+    type: object
+    additionalProperties: false
+    properties:
+      quench: {type: boolean, default: true, description: "FIRE quench after settling; false: dynamics only"}
+      settle_min_time: {type: number, exclusiveMinimum: 0, default: 5.0, description: "least settling time (sqrt(d/g))"}
+      settle_kinetic_energy: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: "settled once KE per particle < this (m0 g d)"}
+      settle_max_time: {type: number, exclusiveMinimum: 0, default: 100.0, description: "quench at the latest after this time"}
+      max_time: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "dynamics only: time budget to reach force_tol"}
+      force_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "static test: max |F| / (m g)"}
+      max_quench_steps: {type: integer, minimum: 1, default: 200000, description: "FIRE step budget"}
+      time_step: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "fixed time step; null: adaptive"}
+      steps_per_period: {type: number, exclusiveMinimum: 0, default: 30.0, description: "adaptive: steps per fastest vibration period"}
+      steps_per_collision: {type: number, exclusiveMinimum: 0, default: 30.0, description: "adaptive: steps per hardest Hertz collision"}
+      dt_max: {type: number, exclusiveMinimum: 0, default: 2.0e-3, description: "largest dynamics step"}
+      fire_dt_max: {type: number, exclusiveMinimum: 0, default: 4.0e-3, description: "largest FIRE step"}
+      skin: {type: number, exclusiveMinimum: 0, default: 0.25, description: "Verlet skin (d)"}
+      gas_packing_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.45, description: "area fraction of the initial gas"}
+      gas_max_height: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "tallest allowed gas region (d)"}
+      gas_speed: {type: number, minimum: 0, default: 0.5, description: "std of initial velocity components (sqrt(g d))"}
+      max_overlap_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "blow-up guard: overlap / smallest radius"}
+  analysis:
+    type: object
+    additionalProperties: false
+    properties:
+      bulk: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [10, 30], description: "bulk height range (d)"}
+      near_bottom: {type: array, items: {type: number, minimum: 0}, minItems: 2, maxItems: 2, default: [2, 3], description: "the near-bottom height slice (d)"}
+      bulk_slices: {type: integer, minimum: 1, default: 4, description: "height slices of the bulk shown in figure 1c"}
+      height_bin: {type: number, exclusiveMinimum: 0, default: 1.0, description: "height bin of <w^2>(h) (d)"}
+      bins: {type: integer, minimum: 5, default: 40, description: "histogram bins"}
+      w_max: {type: number, exclusiveMinimum: 0, default: 4.0, description: "largest rescaled weight / force binned"}
+      bootstrap_samples: {type: integer, minimum: 2, default: 200, description: "bootstrap resamples over realizations"}
+      bootstrap_seed: {type: integer, minimum: 0, default: 0}

@@ -1,0 +1,1 @@
+../../src/granstudy/data/config.schema.yaml
