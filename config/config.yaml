@@ -30,4 +30,4 @@ figures:
   weakpoly_curved: weakpoly_curved
 
 workflow:
-  batch_size: 1
+  batch_size: 20

@@ -26,13 +26,23 @@ def _simulate(args: argparse.Namespace) -> int:
         print("granstudy simulate: --seed must be >= 0", file=sys.stderr)
         return 2
 
-    from .dataset import packing_to_dataset, write_netcdf
+    from .dataset import DatasetError, open_packing, packing_to_dataset, scenario_json, write_netcdf
     from .packing import PackingError, make_packing
+
+    wanted = scenario_json(scenario)
 
     failed = []
     for seed in args.seed:
         out = Path(args.output.format(seed=seed, scenario=scenario.name))
         tic = time.perf_counter()
+        if args.skip_existing and out.exists():
+            try:
+                old = open_packing(out)
+                if old.attrs["scenario_config"] == wanted and int(old.attrs["seed"]) == seed:
+                    print(f"{scenario.name} seed {seed}: kept the existing packing {out}")
+                    continue
+            except DatasetError as err:
+                print(f"{scenario.name} seed {seed}: remaking ({err})")
         try:
             packing = make_packing(scenario, seed)
         except PackingError as err:
@@ -82,6 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     sim.add_argument("--seed", required=True, type=int, nargs="+", help="seed(s), >= 0")
     sim.add_argument("--output", required=True,
                      help="output netCDF path; may contain {seed} and {scenario}")
+    sim.add_argument("--skip-existing", action="store_true",
+                     help="keep an output that already holds a valid packing of this "
+                          "scenario and seed (resumes an interrupted batch)")
     sim.set_defaults(func=_simulate)
     chk = sub.add_parser("check", help="verify packing files against the contract and the physics")
     chk.add_argument("paths", nargs="+")

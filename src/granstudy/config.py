@@ -115,6 +115,13 @@ def merged_entry(config: dict[str, Any], name: str) -> dict[str, Any]:
     return entry
 
 
+def packing_entry(config: dict[str, Any], name: str) -> dict[str, Any]:
+    """What defines one packing of scenario ``name``: its merged entry without ``realizations``."""
+    entry = merged_entry(config, name)
+    entry.pop("realizations", None)
+    return entry
+
+
 def scenario(config: dict[str, Any], name: str) -> Scenario:
     """Build the frozen :class:`Scenario` ``name`` from a schema-valid config."""
     entry = merged_entry(config, name)

@@ -34,8 +34,14 @@ class DatasetError(ValueError):
 
 
 def scenario_json(scenario: Scenario) -> str:
-    """The scenario's parameters as canonical JSON (stamped into every file)."""
-    return json.dumps(dataclasses.asdict(scenario), sort_keys=True)
+    """The parameters that define a packing, as canonical JSON (stamped into every file).
+
+    ``realizations`` is left out: it says how many packings a study makes, not how
+    one is made, so adding realizations leaves existing packings valid.
+    """
+    fields = dataclasses.asdict(scenario)
+    fields.pop("realizations")
+    return json.dumps(fields, sort_keys=True)
 
 
 def packing_to_dataset(packing: Packing) -> xr.Dataset:

@@ -1,0 +1,86 @@
+# Stage 2: merge the packings of a scenario, then reduce them to statistics.
+
+
+wildcard_constraints:
+    scenario="[A-Za-z0-9][A-Za-z0-9_-]*",
+
+
+rule merge:
+    input:
+        get_packings,
+    output:
+        "results/{scenario}/contacts.nc",
+    log:
+        "results/logs/merge/{scenario}.log",
+    benchmark:
+        "results/benchmarks/merge/{scenario}.tsv"
+    resources:
+        mem_mb=2000,
+    conda:
+        ENV
+    script:
+        "../scripts/merge.py"
+
+
+rule analyse:
+    input:
+        "results/{scenario}/contacts.nc",
+    output:
+        "results/{scenario}/stats.nc",
+    params:
+        analysis=config.get("analysis", {}),
+    log:
+        "results/logs/analyse/{scenario}.log",
+    benchmark:
+        "results/benchmarks/analyse/{scenario}.tsv"
+    resources:
+        mem_mb=2000,
+    conda:
+        ENV
+    script:
+        "../scripts/analyse.py"
+
+
+rule example:
+    input:
+        "results/{scenario}/packings/0.nc",
+    output:
+        "results/{scenario}/example.nc",
+    log:
+        "results/logs/example/{scenario}.log",
+    conda:
+        ENV
+    script:
+        "../scripts/example.py"
+
+
+rule rho_nc_table:
+    input:
+        get_stats(STUDY),
+    output:
+        "results/tables/rho_nc.md",
+    params:
+        names=STUDY,
+    log:
+        "results/logs/tables/rho_nc.log",
+    localrule: True
+    conda:
+        ENV
+    script:
+        "../scripts/rho_nc_table.py"
+
+
+rule protocol_table:
+    input:
+        get_stats(config.get("protocol_comparison", [])),
+    output:
+        "results/tables/protocol_comparison.md",
+    params:
+        names=config.get("protocol_comparison", []),
+    log:
+        "results/logs/tables/protocol_comparison.log",
+    localrule: True
+    conda:
+        ENV
+    script:
+        "../scripts/protocol_table.py"

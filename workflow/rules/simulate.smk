@@ -1,0 +1,50 @@
+# Stage 1: static packings, one netCDF file per seed.
+#
+# One job makes a batch of seeds (config workflow.batch_size) so that process
+# start-up and JIT loading are paid once per batch.  Batches are aligned
+# ([k B, (k+1) B)), so adding realizations adds jobs only for the new seeds.
+# Outputs are flagged update(): a rerun of an interrupted batch keeps the
+# packings it had finished (granstudy simulate --skip-existing checks them).
+
+
+rule scenario_file:
+    output:
+        "results/{scenario}/scenario.yaml",
+    params:
+        # the physics of the scenario (realizations excluded): a change reruns its packings
+        entry=lambda wildcards: gconfig.packing_entry(config, wildcards.scenario),
+    log:
+        "results/logs/scenario_file/{scenario}.log",
+    localrule: True
+    conda:
+        ENV
+    script:
+        "../scripts/scenario_file.py"
+
+
+for _scenario in config["scenarios"]:
+    for _seeds in seed_batches(_scenario):
+
+        rule:
+            name:
+                f"simulate_{_scenario}_{_seeds[0]}"
+            input:
+                f"results/{_scenario}/scenario.yaml",
+            output:
+                [update(packing_path(_scenario, s)) for s in _seeds],
+            params:
+                granstudy=GRANSTUDY,
+                scenario=_scenario,
+                seeds=" ".join(map(str, _seeds)),
+                pattern=lambda wildcards, output: packing_pattern(output[0]),
+            log:
+                f"results/logs/simulate/{_scenario}/{_seeds[0]}-{_seeds[-1]}.log",
+            benchmark:
+                f"results/benchmarks/simulate/{_scenario}/{_seeds[0]}-{_seeds[-1]}.tsv"
+            resources:
+                mem_mb=500,
+            conda:
+                ENV
+            shell:
+                "{params.granstudy} simulate --config {input} --scenario {params.scenario} "
+                "--seed {params.seeds} --output '{params.pattern}' --skip-existing > {log} 2>&1"
