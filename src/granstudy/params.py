@@ -224,7 +224,7 @@ class Protocol:
     force_tol: float = 1e-9
     max_quench_steps: int = 200_000
     time_step: float | None = None
-    steps_per_period: float = 30.0
+    steps_per_period: float = 20.0
     steps_per_collision: float = 30.0
     dt_max: float = 2e-3
     fire_dt_max: float = 4e-3

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._jit import jit
 from .forces import compute_forces, max_residual
-from .neighbours import build_pairs, max_displacement_sq, wrap_x
+from .neighbours import build_pairs, wrap_x
 
 #: Hertz contact duration t_c = HERTZ_TC (m_eff / K)^(2/5) v^(-1/5) (Johnson, Contact Mechanics).
 HERTZ_TC = 3.2181
@@ -31,21 +31,25 @@ ESCAPED = 4
 
 
 @jit
-def choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision):
-    """The next time step (see module doc)."""
+def step_from_bounds(w2, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision):
+    """The next time step from the largest S_i / m_i (``w2``) and the largest q (see module doc)."""
     if fixed_dt > 0.0:
         return fixed_dt
-    w2 = 0.0
-    for i in range(mass.shape[0]):
-        s = stiff[i] / mass[i]
-        if s > w2:
-            w2 = s
     dt = dt_max
     if w2 > 0.0:
         dt = min(dt, 2.0 * np.pi / np.sqrt(2.0 * w2) / steps_per_period)
     if qmax > 0.0:
         dt = min(dt, HERTZ_TC * qmax ** -0.1 / steps_per_collision)
     return dt
+
+
+@jit
+def choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision):
+    """The next time step (see module doc) from per-particle stiffnesses ``stiff``."""
+    w2 = 0.0
+    for i in range(mass.shape[0]):
+        w2 = max(w2, stiff[i] / mass[i])
+    return step_from_bounds(w2, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
 
 
 @jit
@@ -110,23 +114,26 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
                                   arc_half, arc_sense, bottom_top, skin, force, stiff)
     t = 0.0
     step = 0
-    dt = 0.0
+    dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
     ke = kinetic_energy(vel, mass) / n
     residual = np.nan
     while True:
         if t >= t_max or step >= max_steps:
             return OUT_OF_BUDGET, t, step, rebuilds, dt, ke, residual
-        dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period,
-                       steps_per_collision)
+        # first half kick and drift, tracking the displacement since the last list build
+        disp = 0.0
         for i in range(n):
-            inv_m = 0.5 * dt / mass[i]
-            vel[i, 0] += inv_m * force[i, 0]
-            vel[i, 1] += inv_m * force[i, 1]
+            h = 0.5 * dt / mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
             pos[i, 0] += dt * vel[i, 0]
             pos[i, 1] += dt * vel[i, 1]
+            dx = pos[i, 0] - ref[i, 0]
+            dz = pos[i, 1] - ref[i, 1]
+            disp = max(disp, dx * dx + dz * dz)
         t += dt
         step += 1
-        if max_displacement_sq(pos, ref) > half_skin_sq:
+        if disp > half_skin_sq:
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
                                                       stiffness, pair_idx, pair_par)
@@ -135,29 +142,32 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
         max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                                       pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
                                       arc_half, arc_sense, bottom_top, skin, force, stiff)
+        # second half kick, with what the checks and the next step need
         ke_sum = 0.0
         zlow = np.inf
+        w2 = 0.0
         for i in range(n):
-            inv_m = 0.5 * dt / mass[i]
-            vel[i, 0] += inv_m * force[i, 0]
-            vel[i, 1] += inv_m * force[i, 1]
-            ke_sum += 0.5 * mass[i] * (vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
+            h = 0.5 * dt / mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
+            ke_sum += mass[i] * (vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
             zlow = min(zlow, pos[i, 1])
-        ke = ke_sum / n
+            w2 = max(w2, stiff[i] / mass[i])
+        ke = 0.5 * ke_sum / n
         if not np.isfinite(ke) or not np.isfinite(zlow):
             return NOT_FINITE, t, step, rebuilds, dt, ke, residual
         if max_ov > overlap_limit:
             return OVERLAP_BLOWUP, t, step, rebuilds, dt, max_ov, residual
         if zlow < floor_z:
             return ESCAPED, t, step, rebuilds, dt, zlow, residual
-        if t < t_min:
-            continue
-        if ke_tol > 0.0 and ke <= ke_tol:
-            return DONE, t, step, rebuilds, dt, ke, residual
-        if force_tol > 0.0 and step % check_every == 0:
-            compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
-                           pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                           arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff)
-            residual = max_residual(scratch, mass, g)
-            if residual <= force_tol:
+        if t >= t_min:
+            if ke_tol > 0.0 and ke <= ke_tol:
                 return DONE, t, step, rebuilds, dt, ke, residual
+            if force_tol > 0.0 and step % check_every == 0:
+                compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
+                               pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
+                               arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff)
+                residual = max_residual(scratch, mass, g)
+                if residual <= force_tol:
+                    return DONE, t, step, rebuilds, dt, ke, residual
+        dt = step_from_bounds(w2, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)

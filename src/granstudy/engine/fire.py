@@ -10,8 +10,8 @@ import numpy as np
 
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP
-from .forces import compute_forces, max_residual
-from .neighbours import build_pairs, max_displacement_sq, wrap_x
+from .forces import compute_forces
+from .neighbours import build_pairs, wrap_x
 
 N_MIN = 5
 F_INC = 1.1
@@ -62,7 +62,7 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
     dt = dt_start
     alpha = ALPHA_START
     n_positive = 0
-    residual = max_residual(force, mass, g)
+    residual, power, v2, f2 = _measure(force, vel, mass, g)
     for step in range(max_steps + 1):
         if not np.isfinite(residual):
             return NOT_FINITE, step, residual
@@ -70,34 +70,34 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             return DONE, step, residual
         if step == max_steps:
             break
-        power = 0.0
-        v2 = 0.0
-        f2 = 0.0
-        for i in range(n):
-            power += force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1]
-            v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
-            f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
+        # FIRE: steer the velocity towards the force while the power is positive,
+        # stop and shrink the step when it turns negative
+        keep = 1.0
+        mix = 0.0
         if power > 0.0:
+            keep = 1.0 - alpha
             mix = alpha * np.sqrt(v2 / f2) if f2 > 0.0 else 0.0
-            for i in range(n):
-                vel[i, 0] = (1.0 - alpha) * vel[i, 0] + mix * force[i, 0]
-                vel[i, 1] = (1.0 - alpha) * vel[i, 1] + mix * force[i, 1]
             if n_positive > N_MIN:
                 dt = min(dt * F_INC, dt_max)
                 alpha *= F_ALPHA
             n_positive += 1
         else:
+            keep = 0.0
             n_positive = 0
             dt *= F_DEC
             alpha = ALPHA_START
-            vel[:, :] = 0.0
+        # velocity Verlet: mixing, first half kick and drift in one pass
+        disp = 0.0
         for i in range(n):
             h = 0.5 * dt / mass[i]
-            vel[i, 0] += h * force[i, 0]
-            vel[i, 1] += h * force[i, 1]
+            vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0] + h * force[i, 0]
+            vel[i, 1] = keep * vel[i, 1] + mix * force[i, 1] + h * force[i, 1]
             pos[i, 0] += dt * vel[i, 0]
             pos[i, 1] += dt * vel[i, 1]
-        if max_displacement_sq(pos, ref) > half_skin_sq:
+            dx = pos[i, 0] - ref[i, 0]
+            dz = pos[i, 1] - ref[i, 1]
+            disp = max(disp, dx * dx + dz * dz)
+        if disp > half_skin_sq:
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
                                                       stiffness, pair_idx, pair_par)
@@ -111,5 +111,21 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             h = 0.5 * dt / mass[i]
             vel[i, 0] += h * force[i, 0]
             vel[i, 1] += h * force[i, 1]
-        residual = max_residual(force, mass, g)
+        residual, power, v2, f2 = _measure(force, vel, mass, g)
     return OUT_OF_BUDGET, max_steps, residual
+
+
+@jit
+def _measure(force, vel, mass, g):
+    """Static residual max |F_i| / (m_i g), power F.v, |v|^2 and |F|^2 of the whole system."""
+    residual = 0.0
+    power = 0.0
+    v2 = 0.0
+    f2 = 0.0
+    for i in range(mass.shape[0]):
+        fi2 = force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
+        residual = max(residual, np.sqrt(fi2) / (mass[i] * g))
+        power += force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1]
+        v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+        f2 += fi2
+    return residual, power, v2, f2

@@ -15,7 +15,7 @@ Besides the forces, each evaluation returns what the adaptive time step needs:
 - per particle, the summed contact stiffness dF/d(delta) = 1.5 K sqrt(delta),
   whose largest ratio to the mass sets the fastest vibration;
 - over approaching pairs (listed neighbours and the bottom), the largest
-  q = |v_rel|^2 (K / m_eff)^2: the Hertz contact duration of an impact at speed v
+  q = |v_rel|^2 (K / m_eff)^4: the Hertz contact duration of an impact at speed v
   is t_c = 3.2181 (m_eff / K)^(2/5) v^(-1/5) = 3.2181 q^(-1/10), so the largest q
   is the shortest possible collision.  |v_rel| bounds the normal speed from above.
 """
@@ -155,7 +155,7 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                 if overlap > max_overlap:
                     max_overlap = overlap
             if vz < 0.0:
-                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 2
+                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
                 if q > qmax:
                     qmax = q
             continue
@@ -176,7 +176,7 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                 if overlap > max_overlap:
                     max_overlap = overlap
             if vn < 0.0 and overlap > -skin:
-                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 2
+                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
                 if q > qmax:
                     qmax = q
     return max_overlap, qmax

@@ -36,6 +36,22 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
     pair_idx : int64 (P_cap, 2), pair_par : float64 (P_cap, 4)
         Storage to reuse; replaced by larger arrays when full.
     """
+    count = _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par)
+    if count > pair_idx.shape[0]:
+        cap = count + count // 2 + 16
+        pair_idx = np.empty((cap, 2), dtype=np.int64)
+        pair_par = np.empty((cap, N_PAIR_PAR))
+        count = _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par)
+    return count, pair_idx, pair_par
+
+
+@jit
+def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
+    """Write the pairs into the arrays while they fit; return how many there are.
+
+    (Growing the arrays inside this loop would make numba reload them on every
+    iteration: five times slower.)
+    """
     n = pos.shape[0]
     rmax = 0.0
     zmin = np.inf
@@ -65,6 +81,7 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
         nxt[i] = head[c]
         head[c] = i
     half = 0.5 * width
+    cap = pair_idx.shape[0]
     count = 0
     for i in range(n):
         for dcz in range(-1, 2):
@@ -84,26 +101,19 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
                         dz = pos[i, 1] - pos[j, 1]
                         reach = radius[i] + radius[j] + skin
                         if dx * dx + dz * dz < reach * reach:
-                            if count == pair_idx.shape[0]:
-                                cap = 2 * count + 16
-                                new_idx = np.empty((cap, 2), dtype=np.int64)
-                                new_par = np.empty((cap, N_PAIR_PAR))
-                                new_idx[:count] = pair_idx[:count]
-                                new_par[:count] = pair_par[:count]
-                                pair_idx = new_idx
-                                pair_par = new_par
-                            reff = radius[i] * radius[j] / (radius[i] + radius[j])
-                            meff = mass[i] * mass[j] / (mass[i] + mass[j])
-                            kk = stiffness * np.sqrt(reff)
-                            pair_idx[count, 0] = i
-                            pair_idx[count, 1] = j
-                            pair_par[count, 0] = kk
-                            pair_par[count, 1] = meff
-                            pair_par[count, 2] = radius[i] + radius[j]
-                            pair_par[count, 3] = (kk / meff) ** 2
+                            if count < cap:
+                                reff = radius[i] * radius[j] / (radius[i] + radius[j])
+                                meff = mass[i] * mass[j] / (mass[i] + mass[j])
+                                kk = stiffness * np.sqrt(reff)
+                                pair_idx[count, 0] = i
+                                pair_idx[count, 1] = j
+                                pair_par[count, 0] = kk
+                                pair_par[count, 1] = meff
+                                pair_par[count, 2] = radius[i] + radius[j]
+                                pair_par[count, 3] = (kk / meff) ** 4
                             count += 1
                     j = nxt[j]
-    return count, pair_idx, pair_par
+    return count
 
 
 @jit
