@@ -13,6 +13,7 @@ radius large enough for its span) is checked here.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -32,6 +33,19 @@ class ConfigError(ValueError):
 
     The message names the field (as a dotted path where known) and what is allowed.
     """
+
+
+def _floatify(obj: object) -> None:
+    """Store every int given for a float field as a float.
+
+    YAML reads ``20`` as an int and ``20.0`` as a float; numba compiles a kernel per
+    argument type, and the two versions need not round alike.  One canonical type
+    keeps the same configuration giving the same packing, bit for bit.
+    """
+    for f in dataclasses.fields(obj):  # type: ignore[arg-type]
+        value = getattr(obj, f.name)
+        if f.type in ("float", "float | None") and isinstance(value, int) and not isinstance(value, bool):
+            object.__setattr__(obj, f.name, float(value))
 
 
 def _require(ok: bool, field_name: str, message: str) -> None:
@@ -62,6 +76,7 @@ class Arc:
     span: float
 
     def __post_init__(self) -> None:
+        _floatify(self)
         _require(self.sense in ARC_SENSES, "bottom.arcs[].sense",
                  f"unknown sense {self.sense!r}; allowed: {', '.join(ARC_SENSES)}")
         _require(self.span > 0, "bottom.arcs[].span", f"must be > 0, got {self.span}")
@@ -91,6 +106,7 @@ class Bottom:
     arcs: tuple[Arc, ...] = ()
 
     def __post_init__(self) -> None:
+        _floatify(self)
         _require(self.shape in BOTTOM_SHAPES, "bottom.shape",
                  f"unknown bottom shape {self.shape!r}; allowed: {', '.join(BOTTOM_SHAPES)}")
         if self.shape == "flat":
@@ -134,6 +150,7 @@ class BottomLayer:
     radius_max: float
 
     def __post_init__(self) -> None:
+        _floatify(self)
         _require(self.n_particles >= 1, "bottom_layer.n_particles", "must be >= 1")
         _require(0 < self.radius_min <= self.radius_max, "bottom_layer.radius",
                  f"need 0 < min <= max, got [{self.radius_min}, {self.radius_max}]")
@@ -156,6 +173,7 @@ class Material:
     damping: float = 20.0
 
     def __post_init__(self) -> None:
+        _floatify(self)
         _require(0 < self.deformation < 0.1, "deformation",
                  f"must be in (0, 0.1), got {self.deformation}")
         _require(self.damping >= 0, "damping", f"must be >= 0, got {self.damping}")
@@ -235,6 +253,7 @@ class Protocol:
     max_overlap_fraction: float = 0.5
 
     def __post_init__(self) -> None:
+        _floatify(self)
         positive = ("settle_min_time", "settle_kinetic_energy", "settle_max_time", "max_time",
                     "force_tol", "steps_per_period", "steps_per_collision", "dt_max",
                     "fire_dt_max", "skin", "max_overlap_fraction", "gas_max_height")
@@ -285,6 +304,7 @@ class Scenario:
     bottom_layer: BottomLayer | None = None
 
     def __post_init__(self) -> None:
+        _floatify(self)
         _require(self.n_particles >= 1, "n_particles", f"must be >= 1, got {self.n_particles}")
         _require(self.realizations >= 1, "realizations", f"must be >= 1, got {self.realizations}")
         _require(self.radius_min > 0, "radius.min", f"must be > 0, got {self.radius_min}")
