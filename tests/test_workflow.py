@@ -1,0 +1,116 @@
+"""The whole workflow on a tiny study: every final target, caching, adding seeds, dry runs."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import xarray as xr
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = REPO / "tests" / "data" / "tiny.yaml"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
+
+
+def snakemake(workdir: Path, *args: str, config: Path = TINY) -> subprocess.CompletedProcess:
+    cmd = SNAKEMAKE + ["--directory", str(workdir), "--configfile", str(config),
+                       "--replace-workflow-config", "--cores", "2", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
+
+
+def planned_jobs(workdir: Path, *args: str, config: Path = TINY) -> dict[str, int]:
+    """Rule name -> job count of a dry run."""
+    proc = snakemake(workdir, "-n", "--quiet", "rules", *args, config=config)
+    assert proc.returncode == 0, proc.stderr + proc.stdout
+    jobs = {}
+    for line in proc.stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[1].isdigit() and parts[0] not in ("job", "total"):
+            jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory) -> Path:
+    """The tiny study, run once to completion."""
+    workdir = tmp_path_factory.mktemp("study")
+    proc = snakemake(workdir)
+    assert proc.returncode == 0, proc.stderr[-5000:]
+    return workdir
+
+
+def final_targets(config: dict) -> list[str]:
+    names = config["study"]
+    figures = [f"results/figures/fig{i}.{ext}" for i in range(1, 5) for ext in ("pdf", "png")]
+    return figures + ["results/tables/rho_nc.md"] + [f"results/{n}/stats.nc" for n in names]
+
+
+def test_every_final_target_is_made(study):
+    config = yaml.safe_load(TINY.read_text())
+    for target in final_targets(config):
+        assert (study / target).stat().st_size > 0, target
+    for name, entry in config["scenarios"].items():
+        packings = sorted((study / "results" / name / "packings").glob("*.nc"))
+        assert len(packings) == entry["realizations"]
+        merged = xr.load_dataset(study / "results" / name / "contacts.nc")
+        assert merged.sizes["realization"] == entry["realizations"]
+    assert planned_jobs(study) == {}, "a finished study has nothing left to do"
+
+
+def test_logs_and_benchmarks_are_written(study):
+    assert list((study / "results" / "logs" / "simulate").rglob("*.log"))
+    assert list((study / "results" / "benchmarks" / "simulate").rglob("*.tsv"))
+
+
+def test_report_shows_every_figure(study):
+    proc = snakemake(study, "--report", "report.html")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (study / "report.html").stat().st_size > 10_000
+
+
+def test_changing_a_figure_input_never_reruns_a_simulation(study):
+    stats = study / "results" / "polydisperse_flat" / "stats.nc"
+    os.utime(stats)  # as if the analysis had been redone
+    jobs = planned_jobs(study)
+    assert jobs, "the figures downstream of stats.nc must be redone"
+    assert not any(rule.startswith(("simulate", "merge")) for rule in jobs), jobs
+
+
+def test_adding_seeds_runs_only_the_new_packings(study, tmp_path):
+    config = yaml.safe_load(TINY.read_text())
+    config["scenarios"]["polydisperse_flat"]["realizations"] += 2
+    more = tmp_path / "more.yaml"
+    more.write_text(yaml.safe_dump(config))
+    packings = study / "results" / "polydisperse_flat" / "packings"
+    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in packings.glob("*.nc")}
+    jobs = planned_jobs(study, config=more)
+    simulate_jobs = {rule for rule in jobs if rule.startswith("simulate")}
+    assert simulate_jobs and all(r.startswith("simulate_polydisperse_flat") for r in simulate_jobs)
+    proc = snakemake(study, config=more)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    after = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in packings.glob("*.nc")}
+    assert len(after) == len(before) + 2
+    for name, (mtime, data) in before.items():
+        assert after[name] == (mtime, data), f"{name} was recomputed"
+
+
+@pytest.mark.parametrize("configfile", ["config/config.yaml", "config/quick.yaml"])
+def test_dry_run_of_the_shipped_configs(tmp_path, configfile):
+    shutil.copytree(REPO / "config", tmp_path / "config")
+    cmd = SNAKEMAKE + ["--directory", str(tmp_path), "-n", "--quiet", "rules", "--cores", "2"]
+    if configfile != "config/config.yaml":
+        cmd += ["--configfile", configfile]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "simulate_polydisperse_flat_0" in proc.stdout
+
+
+def test_lint_is_clean():
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], capture_output=True,
+                          text=True, cwd=REPO)
+    assert proc.returncode == 0 and "Congratulations" in proc.stdout + proc.stderr, proc.stdout
