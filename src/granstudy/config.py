@@ -161,3 +161,72 @@ def load(path: str | Path) -> dict[str, Any]:
     except ConfigError as err:
         raise ConfigError(f"{path}: {err}") from None
     return config
+
+
+def _rows(node: dict[str, Any], prefix: str, defs: dict[str, Any]) -> list[tuple[str, str, str, str, str]]:
+    """(field, type, allowed, default, description) for every leaf of a schema node."""
+    if "$ref" in node:
+        target = defs[node["$ref"].rsplit("/", 1)[-1]]
+        node = {**target, **{k: v for k, v in node.items() if k != "$ref"}}
+    props = node.get("properties")
+    extra = node.get("additionalProperties")
+    if isinstance(extra, dict) and "propertyNames" in node:
+        pattern = node["propertyNames"].get("pattern", "")
+        return [(f"{prefix}.NAME", "mapping", f"NAME matches `{pattern}`", "",
+                 node.get("description", "").strip())]
+    if props:
+        rows = []
+        for key, sub in props.items():
+            rows += _rows(sub, f"{prefix}.{key}" if prefix else key, defs)
+        return rows
+    if node.get("type") == "array" and isinstance(node.get("items"), dict) and (
+            "$ref" in node["items"] or "properties" in node["items"]):
+        return [(prefix, "list", f"{node.get('minItems', 0)}+ items", "", node.get("description", ""))] + \
+            _rows(node["items"], f"{prefix}[]", defs)
+    kind = node.get("type", "enum" if "enum" in node else "")
+    kind = " or ".join(kind) if isinstance(kind, list) else kind
+    allowed = []
+    if "enum" in node:
+        allowed.append(", ".join(map(str, node["enum"])))
+    for word, sign in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="),
+                       ("exclusiveMaximum", "<")):
+        if word in node:
+            allowed.append(f"{sign} {node[word]}")
+    if "pattern" in node:
+        allowed.append(f"matches `{node['pattern']}`")
+    default = "" if "default" not in node else f"`{json_default(node['default'])}`"
+    return [(prefix, kind, ", ".join(allowed), default, node.get("description", "").strip())]
+
+
+def json_default(value: Any) -> str:
+    return "null" if value is None else str(value).lower() if isinstance(value, bool) else str(value)
+
+
+def schema_markdown() -> str:
+    """The configuration reference (config/README.md), generated from the schema."""
+    sch = schema()
+    defs = sch.get("$defs", {})
+    lines = [
+        "# Configuration reference",
+        "",
+        "Generated from `workflow/schemas/config.schema.yaml` by "
+        "`python -m granstudy.config > config/README.md` (a test keeps the two in step).",
+        "",
+        sch.get("description", "").strip(),
+        "",
+        "`scenarios.NAME` takes the same fields as `defaults` (listed once, as "
+        "`defaults.*`); a scenario's own value wins. Files: `config.yaml` is the "
+        "reference study, `quick.yaml` a preview that merges into it "
+        "(`snakemake --configfile config/quick.yaml`).",
+        "",
+        "| field | type | allowed | default | meaning |",
+        "|---|---|---|---|---|",
+    ]
+    for field, kind, allowed, default, text in _rows(sch, "", defs):
+        lines.append(f"| `{field}` | {kind} | {allowed} | {default} | {text} |")
+    lines.append("")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(schema_markdown(), end="")
