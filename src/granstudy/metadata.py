@@ -39,6 +39,84 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "arc_x1": ("d", "right end of the bottom arc"),
     "arc_curvature_radius": ("d", "radius of curvature of the bottom arc"),
     "arc_sense": ("1", "sense of the bottom arc: +1 convex (hill), -1 concave (valley)"),
+    # ------------------------------------------------------------------------------------
+    # analysis (granstudy.analysis): per-contact quantities of an annotated packing
+    "angle": ("rad", "angle phi in [0, pi] from +x of the line from the lower to the upper centre"),
+    "force": ("m0 g", "magnitude |F| of the contact force"),
+    "force_z": ("m0 g", "magnitude |F_z| of the vertical component of the contact force"),
+    "contact_class": ("1", "contact class: index into the flag_meanings (interior, intralayer, "
+                           "layer_to_layer, bottom)"),
+    # analysis: coordinates of the statistics (stats.nc)
+    "region": ("1", "particle region"),
+    "force_set": ("1", "set of contacts"),
+    "bulk_slice": ("1", "index of the height slice of the bulk"),
+    "bulk_slice_bounds": ("d", "height range of the bulk slice"),
+    "height": ("d", "centre of the height bin"),
+    "height_bounds": ("d", "height range of the height bin"),
+    "w": ("1", "centre of the bin of the rescaled weight w = W / <W>"),
+    "w_bounds": ("1", "range of the bin of the rescaled weight"),
+    "f": ("1", "centre of the bin of the rescaled force f = |F| / <|F|>"),
+    "f_bounds": ("1", "range of the bin of the rescaled force"),
+    "f_z": ("1", "centre of the bin of the rescaled vertical force f_z = |F_z| / <|F_z|>"),
+    "f_z_bounds": ("1", "range of the bin of the rescaled vertical force"),
+    "phi": ("rad", "centre of the bin of the contact angle"),
+    "phi_bounds": ("rad", "range of the bin of the contact angle"),
+    # analysis: particle regions
+    "region_count": ("1", "number of particles in the region, all realizations"),
+    "nc_count": ("1", "number of particles in the region with this n_c, all realizations"),
+    "rho_nc": ("1", "fraction rho_nc of the particles in the region with this n_c"),
+    "rho_nc_error": ("1", "bootstrap standard error of rho_nc"),
+    "mean_weight": ("m0 g", "mean weight <W> of the particles in the region"),
+    "p_w": ("1", "probability density P(w) of w = W / <W>, rescaled by the region's mean"),
+    "p_w_error": ("1", "bootstrap standard error of P(w)"),
+    "w2": ("1", "second moment <w^2> of w = W / <W> in the region"),
+    "w2_error": ("1", "bootstrap standard error of <w^2>"),
+    "mean_weight_nc": ("m0 g", "mean weight <W> of the particles in the region with this n_c"),
+    "p_w_nc": ("1", "P_nc(w): density of w = W / <W>_region among the region's particles with "
+                    "this n_c (so that P(w) = sum over n_c of rho_nc P_nc(w))"),
+    "p_w_nc_error": ("1", "bootstrap standard error of P_nc(w)"),
+    "p_w_nc_own": ("1", "P_nc(w) with w = W / <W> over the region's particles with this n_c "
+                        "(rescaled to its own mean)"),
+    "p_w_nc_own_error": ("1", "bootstrap standard error of P_nc(w) rescaled to its own mean"),
+    # analysis: bulk height slices and height bins
+    "slice_count": ("1", "number of particles in the bulk slice, all realizations"),
+    "mean_weight_slice": ("m0 g", "mean weight <W> of the particles in the bulk slice"),
+    "p_w_slice": ("1", "probability density P(w) in the bulk slice, rescaled by its own mean"),
+    "p_w_slice_error": ("1", "bootstrap standard error of P(w) in the bulk slice"),
+    "height_count": ("1", "number of particles in the height bin, all realizations"),
+    "mean_weight_height": ("m0 g", "mean weight <W> of the particles in the height bin"),
+    "w2_height": ("1", "<w^2> in the height bin, w rescaled by the bin's own mean weight"),
+    "w2_height_error": ("1", "bootstrap standard error of <w^2> in the height bin"),
+    # analysis: force sets
+    "force_count": ("1", "number of contacts in the set, all realizations"),
+    "mean_force": ("m0 g", "mean contact force magnitude <|F|> of the set"),
+    "mean_force_z": ("m0 g", "mean magnitude <|F_z|> of the vertical force component of the set"),
+    "p_f": ("1", "probability density P(f) of f = |F| / <|F|>"),
+    "p_f_error": ("1", "bootstrap standard error of P(f)"),
+    "p_fz": ("1", "probability density P(f_z) of f_z = |F_z| / <|F_z|>"),
+    "p_fz_error": ("1", "bootstrap standard error of P(f_z)"),
+    "p_fz_predicted": ("1", "P(f_z) predicted from the set's P(f) for a uniform angle independent "
+                            "of the magnitude, in units of its own mean"),
+    "p_fz_predicted_error": ("1", "bootstrap standard error of the predicted P(f_z)"),
+    "p_phi": ("1/rad", "probability density P(phi) of the contact angle"),
+    "p_phi_error": ("1/rad", "bootstrap standard error of P(phi)"),
+    "f2": ("1", "second moment <f^2> of f = |F| / <|F|>"),
+    "f2_error": ("1", "bootstrap standard error of <f^2>"),
+    "f3": ("1", "third moment <f^3> of f = |F| / <|F|>"),
+    "f3_error": ("1", "bootstrap standard error of <f^3>"),
+    "scatter_count": ("1", "number of (f, phi) scatter points stored for the set"),
+    "scatter_f": ("1", "rescaled force f = |F| / <|F|> of a randomly chosen contact (NaN: unused)"),
+    "scatter_phi": ("rad", "angle phi of a randomly chosen contact (NaN: unused)"),
+    # analysis: cross-scenario comparison (granstudy.analysis.tables)
+    "scenario": ("1", "scenario name"),
+    "quantity": ("1", "compared quantity"),
+    "comparison_value": ("1", "value of the quantity in the scenario"),
+    "comparison_error": ("1", "bootstrap standard error of the value"),
+    "comparison_difference": ("1", "value minus the reference scenario's value"),
+    "comparison_significance": ("1", "difference to the reference in units of the combined "
+                                     "error sqrt(error^2 + reference error^2)"),
+    # end of analysis
+    # ------------------------------------------------------------------------------------
 }
 
 

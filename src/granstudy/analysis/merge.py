@@ -1,0 +1,221 @@
+"""All realizations of one scenario in one Dataset (``results/{scenario}/contacts.nc``).
+
+Layout of the merged Dataset:
+
+- dimension ``realization`` (R, sorted by seed): ``seed`` int64, ``max_residual``
+  float64;
+- dimension ``particle`` (the particles of all realizations, realization after
+  realization): ``x``, ``z``, ``radius``, ``mass``, ``h`` and ``realization``
+  int32, the index of the particle's realization along the ``realization``
+  dimension (xarray shows it as a non-index coordinate because it shares the
+  dimension's name);
+- dimension ``contact``: ``a``, ``b`` int64, *global* indices into the merged
+  ``particle`` dimension (``b = -1`` stays the bottom), ``fx``, ``fz``, ``overlap``,
+  ``arc`` int32, and ``contact_realization`` int32;
+- dimension ``bottom_arc`` (arcs bottoms only): the profile, copied from the first
+  packing (every packing of a scenario has the same profile);
+- global attributes: the packings' shared attributes (:data:`SHARED_ATTRS`, those
+  present), ``n_realizations`` and a ``title``.
+
+Every input must pass :func:`granstudy.dataset.contract_problems`, carry the
+``arc`` variable and a ``scenario_config``, and describe the same scenario as the
+first: its ``scenario_config`` must equal the first one's except for the
+``realizations`` entry (how many packings the scenario asks for does not change
+a packing, so a scenario that grows keeps its old packings).  Seeds must be
+distinct.  Anything else raises :class:`granstudy.dataset.DatasetError` naming the
+file (or the packing's position in the list) and the problem.
+
+``granstudy_version``: if the packings were made by different versions, the
+merged attribute lists the distinct versions, comma-separated.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from ..dataset import PARTICLE_VARS, DatasetError, contract_problems, open_packing
+from ..metadata import annotate
+
+#: Global attributes carried over from the packings (where present).
+SHARED_ATTRS = ("Conventions", "units_convention", "scenario", "width", "n_particles",
+                "radius_min", "radius_max", "stiffness", "deformation", "damping", "gravity",
+                "bottom", "arc_radius", "force_tol", "quench", "granstudy_version",
+                "scenario_config")
+#: scenario_config entries that may differ between packings of one scenario.
+IGNORED_CONFIG_KEYS = ("realizations",)
+#: Per-contact float variables carried over.
+CONTACT_FLOATS = ("fx", "fz", "overlap")
+#: Bottom-profile variables (dimension ``bottom_arc``).
+ARC_VARS = ("arc_x0", "arc_x1", "arc_curvature_radius", "arc_sense")
+
+
+@dataclass(frozen=True)
+class _Piece:
+    """The arrays of one checked packing."""
+
+    name: str
+    seed: int
+    max_residual: float
+    identity: str
+    particle: dict[str, np.ndarray]
+    a: np.ndarray
+    b: np.ndarray
+    contact: dict[str, np.ndarray]
+    arc: np.ndarray
+    attrs: dict
+    arcs: xr.Dataset | None
+
+
+def _identity(config: str, name: str) -> str:
+    try:
+        parsed = json.loads(config)
+    except (TypeError, ValueError) as err:
+        raise DatasetError(f"{name}: attribute scenario_config is not valid JSON ({err})") from None
+    if not isinstance(parsed, dict):
+        raise DatasetError(f"{name}: attribute scenario_config is not a JSON object")
+    for key in IGNORED_CONFIG_KEYS:
+        parsed.pop(key, None)
+    return json.dumps(parsed, sort_keys=True)
+
+
+def _piece(ds: xr.Dataset, name: str, checked: bool) -> _Piece:
+    if not checked:
+        problems = contract_problems(ds)
+        if problems:
+            raise DatasetError(f"{name}: not a granstudy packing: " + "; ".join(problems))
+    problems = []
+    if "arc" not in ds.variables:
+        problems.append("missing variable 'arc'")
+    elif ds["arc"].dims != ("contact",):
+        problems.append(f"variable 'arc' has dimensions {ds['arc'].dims}, expected ('contact',)")
+    if "scenario_config" not in ds.attrs:
+        problems.append("missing global attribute 'scenario_config'")
+    if ds.attrs.get("bottom") == "arcs":
+        problems += [f"missing variable {v!r} (arcs bottom)" for v in ARC_VARS
+                     if v not in ds.variables]
+    if problems:
+        raise DatasetError(f"{name}: cannot be merged: " + "; ".join(problems))
+    arcs = ds[list(ARC_VARS)] if ds.attrs.get("bottom") == "arcs" else None
+    return _Piece(
+        name=name,
+        seed=int(ds.attrs["seed"]),
+        max_residual=float(ds.attrs["max_residual"]),
+        identity=_identity(ds.attrs["scenario_config"], name),
+        particle={v: np.asarray(ds[v].values, dtype=np.float64) for v in PARTICLE_VARS},
+        a=ds["a"].values.astype(np.int64),
+        b=ds["b"].values.astype(np.int64),
+        contact={v: np.asarray(ds[v].values, dtype=np.float64) for v in CONTACT_FLOATS},
+        arc=ds["arc"].values.astype(np.int32),
+        attrs={k: ds.attrs[k] for k in SHARED_ATTRS if k in ds.attrs},
+        arcs=None if arcs is None else arcs.load().copy(deep=True),
+    )
+
+
+def _same_scenario(first: _Piece, p: _Piece) -> None:
+    if p.identity != first.identity:
+        raise DatasetError(
+            f"{p.name}: a foreign packing: its scenario_config differs from that of "
+            f"{first.name} (scenario {p.attrs.get('scenario')!r} vs "
+            f"{first.attrs.get('scenario')!r}); merge only packings of one scenario")
+
+
+def _combine(pieces: list[_Piece]) -> xr.Dataset:
+    if not pieces:
+        raise DatasetError("no packings to merge")
+    first = pieces[0]
+    for p in pieces[1:]:
+        _same_scenario(first, p)
+    pieces = sorted(pieces, key=lambda p: p.seed)
+    first = pieces[0]  # the smallest seed: its attributes and profile are the merged ones
+    for prev, p in zip(pieces, pieces[1:]):
+        if p.seed == prev.seed:
+            raise DatasetError(f"{p.name}: seed {p.seed} also in {prev.name}; every realization "
+                               "must have its own seed")
+
+    n_part = np.array([p.particle["x"].size for p in pieces], dtype=np.int64)
+    n_cont = np.array([p.a.size for p in pieces], dtype=np.int64)
+    offset = np.concatenate([[0], np.cumsum(n_part)[:-1]])
+    r_index = np.arange(len(pieces), dtype=np.int32)
+
+    a = np.concatenate([p.a + off for p, off in zip(pieces, offset)])
+    b = np.concatenate([np.where(p.b >= 0, p.b + off, -1) for p, off in zip(pieces, offset)])
+    data = {v: ("particle", np.concatenate([p.particle[v] for p in pieces]))
+            for v in PARTICLE_VARS}
+    data["realization"] = ("particle", np.repeat(r_index, n_part))
+    data["a"] = ("contact", a)
+    data["b"] = ("contact", b)
+    for v in CONTACT_FLOATS:
+        data[v] = ("contact", np.concatenate([p.contact[v] for p in pieces]))
+    data["arc"] = ("contact", np.concatenate([p.arc for p in pieces]))
+    data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
+    data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))
+    data["max_residual"] = ("realization", np.array([p.max_residual for p in pieces]))
+    merged = xr.Dataset(data)
+    if first.arcs is not None:
+        merged = merged.merge(first.arcs)
+
+    attrs = dict(first.attrs)
+    versions = sorted({str(p.attrs.get("granstudy_version", "")) for p in pieces} - {""})
+    if versions:
+        attrs["granstudy_version"] = ", ".join(versions)
+    attrs["n_realizations"] = len(pieces)
+    attrs["title"] = (f"granstudy merged packings, scenario {attrs.get('scenario', '?')}, "
+                      f"{len(pieces)} realizations")
+    merged.attrs = attrs
+    return annotate(merged)
+
+
+def merge_packings(datasets: Sequence[xr.Dataset],
+                   names: Sequence[str] | None = None) -> xr.Dataset:
+    """Merge packing Datasets of one scenario into one (see the module doc for the layout).
+
+    Parameters
+    ----------
+    datasets : sequence of xarray.Dataset
+        Per-packing Datasets (the contract of :mod:`granstudy.dataset`), any order.
+    names : sequence of str, optional
+        How errors name each input (default: ``packing #i (seed s)``).
+
+    Raises
+    ------
+    DatasetError
+        An input breaks the contract, lacks ``arc`` or ``scenario_config``, belongs
+        to another scenario, or repeats a seed; the message names it.
+    """
+    datasets = list(datasets)
+    if names is None:
+        names = [f"packing #{i} (seed {ds.attrs.get('seed', '?')})"
+                 for i, ds in enumerate(datasets)]
+    elif len(names) != len(datasets):
+        raise ValueError(f"{len(names)} names for {len(datasets)} datasets")
+    return _combine([_piece(ds, name, checked=False) for ds, name in zip(datasets, names)])
+
+
+def merge_files(paths: Iterable[str | os.PathLike]) -> xr.Dataset:
+    """Read packing files (each checked by :func:`granstudy.dataset.open_packing`) and merge them.
+
+    Files are read one at a time and only their arrays are kept, so memory stays
+    near the size of the merged result.
+
+    Raises
+    ------
+    DatasetError
+        A file is missing, unreadable or truncated, breaks the contract, belongs to
+        another scenario, or repeats a seed; the message names the file.
+    """
+    pieces = []
+    for path in paths:
+        ds = open_packing(path)
+        pieces.append(_piece(ds, str(path), checked=True))
+        ds.close()
+        _same_scenario(pieces[0], pieces[-1])  # fail early, before reading the rest
+    return _combine(pieces)
+
+
+__all__ = ["merge_files", "merge_packings"]

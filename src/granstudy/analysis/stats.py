@@ -1,0 +1,479 @@
+"""The statistics of one scenario (``results/{scenario}/stats.nc``): STUDY.md sections 3 and 5.
+
+:func:`compute_stats` maps merged realizations (:mod:`granstudy.analysis.merge`),
+or a single packing, to one Dataset holding every distribution the figures and
+tables show, each with its bootstrap error (:mod:`granstudy.analysis.distributions`)
+and the counts that went into it.
+
+Particle regions (dimension ``region``), by the height h of the centre above the
+bottom surface beneath it (open intervals):
+
+- ``bulk``: bulk[0] < h < bulk[1];
+- ``near_bottom``: near_bottom[0] < h < near_bottom[1];
+- ``bottom_layer``: the particles touching the bottom;
+- arcs bottoms only: ``bottom_convex``, ``bottom_concave`` (the bottom-layer
+  particles by the arc they touch) and ``bottom_cusp`` (touching two arcs; only
+  where some particle does).
+
+Contact sets (dimension ``force_set``):
+
+- ``bulk``: particle pairs whose two particles both lie in the bulk range;
+- ``layer_to_layer``: contacts between a bottom-layer particle and one that is not.
+
+Rescaling: w = W / <W> over the set shown (a region, a bulk slice, a height
+bin, a region's n_c class for ``p_w_nc_own``); f = |F| / <|F|> and
+f_z = |F_z| / <|F_z|> over the contact set.  Bulk slices are ``bulk_slices``
+equal slices of the bulk range (e_s <= h < e_{s+1} within the bulk).  The
+height bins of <w^2>(h) have width ``height_bin`` and cover every particle.
+
+Seeds: the bootstrap resamples and the subsampling of the scatter points are
+drawn from two independent streams spawned from ``bootstrap_seed``
+(``numpy.random.SeedSequence(bootstrap_seed).spawn(2)``).
+
+Layout (every ``*_error`` is the bootstrap standard error of the variable before
+it; counts are over all realizations; densities are normalised by all samples of
+their set, those beyond the last bin included; empty sets give NaN):
+
+=========================  ==============================  ==================================
+variable                   dimensions                      meaning
+=========================  ==============================  ==================================
+region, n_c                coordinates                     region names; 0 .. largest n_c
+w, f, f_z, phi             coordinates                     bin centres; ``*_bounds`` (., bounds)
+bulk_slice, height         coordinates                     slice index; height-bin centre (d)
+bulk_slice_bounds          (bulk_slice, bounds)            height range of each slice (d)
+height_bounds              (height, bounds)                height range of each bin (d)
+force_set                  coordinate                      contact-set names
+region_count               (region)                        particles in the region
+nc_count                   (region, n_c)                   particles with that n_c
+rho_nc, rho_nc_error       (region, n_c)                   fraction with that n_c
+mean_weight                (region)                        <W> (m0 g), the rescaling of w
+p_w, p_w_error             (region, w)                     P(w)
+w2, w2_error               (region)                        <w^2>
+mean_weight_nc             (region, n_c)                   <W> of the n_c class (m0 g)
+p_w_nc, p_w_nc_error       (region, n_c, w)                P_nc(w), w = W / <W>_region
+p_w_nc_own, ..._error      (region, n_c, w)                P_nc(w), w = W / <W>_class
+slice_count                (bulk_slice)                    particles in the slice
+mean_weight_slice          (bulk_slice)                    <W> of the slice (m0 g)
+p_w_slice, ..._error       (bulk_slice, w)                 P(w) of the slice, own mean
+height_count               (height)                        particles in the height bin
+mean_weight_height         (height)                        <W> of the bin (m0 g)
+w2_height, ..._error       (height)                        <w^2> of the bin, own mean
+force_count                (force_set)                     contacts in the set
+mean_force, mean_force_z   (force_set)                     <|F|>, <|F_z|> (m0 g)
+p_f, p_f_error             (force_set, f)                  P(f)
+p_fz, p_fz_error           (force_set, f_z)                P(f_z), own mean
+p_fz_predicted, ..._error  (force_set, f_z)                P(f_z) predicted from the set's P(f)
+p_phi, p_phi_error         (force_set, phi)                P(phi) (1/rad)
+f2, f2_error, f3, f3_error (force_set)                     <f^2>, <f^3>
+scatter_count              (force_set)                     scatter points stored
+scatter_f, scatter_phi     (force_set, scatter_point)      random (f, phi) of the set; NaN pad
+=========================  ==============================  ==================================
+
+Global attributes: ``title``, ``description``, ``scenario``, ``n_realizations``,
+``bottom``, ``n_particles`` (per packing), ``bulk_range``, ``near_bottom_range``,
+``bootstrap_samples``, ``bootstrap_seed``, ``analysis_params`` (JSON),
+``bottom_classes``, ``granstudy_version`` (of the analysis),
+``packings_granstudy_version``, ``scenario_config``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from .. import __version__
+from ..metadata import annotate
+from ..params import ConfigError
+from . import distributions as dist
+from .errors import AnalysisError
+from .prediction import predict_fz
+from .weights import (BOTTOM_CLASSES, CONCAVE, CONVEX, CUSP, LAYER_TO_LAYER, contact_quantities,
+                      particle_quantities)
+
+#: Subsampled (f, phi) points per force set, for scatter plots.
+SCATTER_POINTS = 20_000
+
+
+def _pair(value: Any, name: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ConfigError(f"analysis.{name}: expected [lower, upper], got {value!r}") from None
+    if not 0 <= lo < hi:
+        raise ConfigError(f"analysis.{name}: need 0 <= lower < upper, got [{lo}, {hi}]")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class AnalysisParams:
+    """How the statistics are made (the configuration's ``analysis`` section).
+
+    Attributes
+    ----------
+    bulk : (float, float)
+        Bulk height range (d), open interval.
+    near_bottom : (float, float)
+        The near-bottom height slice (d), open interval.
+    bulk_slices : int
+        Number of equal height slices of the bulk (figure 1c).
+    height_bin : float
+        Height bin of <w^2>(h) (d).
+    bins : int
+        Number of histogram bins (of w, f, f_z on [0, w_max] and of phi on [0, pi]).
+    w_max : float
+        Largest rescaled weight / force binned.
+    bootstrap_samples : int
+        Bootstrap resamples over realizations.
+    bootstrap_seed : int
+        Seed of the bootstrap and of the scatter subsampling.
+    scatter_points : int
+        Most (f, phi) points stored per force set (not in the configuration); the
+        ``scatter_point`` dimension is as long as the largest set needs, at most this.
+    """
+
+    bulk: tuple[float, float] = (10.0, 30.0)
+    near_bottom: tuple[float, float] = (2.0, 3.0)
+    bulk_slices: int = 4
+    height_bin: float = 1.0
+    bins: int = 40
+    w_max: float = 4.0
+    bootstrap_samples: int = 200
+    bootstrap_seed: int = 0
+    scatter_points: int = SCATTER_POINTS
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "bulk", _pair(self.bulk, "bulk"))
+        object.__setattr__(self, "near_bottom", _pair(self.near_bottom, "near_bottom"))
+        checks = [
+            ("bulk_slices", self.bulk_slices >= 1, "must be >= 1"),
+            ("height_bin", self.height_bin > 0, "must be > 0"),
+            ("bins", self.bins >= 1, "must be >= 1"),
+            ("w_max", self.w_max > 0, "must be > 0"),
+            ("bootstrap_samples", self.bootstrap_samples >= 2, "must be >= 2"),
+            ("bootstrap_seed", self.bootstrap_seed >= 0, "must be >= 0"),
+            ("scatter_points", self.scatter_points >= 0, "must be >= 0"),
+        ]
+        for name, ok, message in checks:
+            if not ok:
+                raise ConfigError(f"analysis.{name}: {message}, got {getattr(self, name)!r}")
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> AnalysisParams:
+        """Build from a whole configuration mapping (its ``analysis`` section; defaults filled in).
+
+        Raises
+        ------
+        ConfigError
+            An unknown key or a bad value, named as ``analysis.<key>``.
+        """
+        fields = {f.name for f in dataclasses.fields(cls)} - {"scatter_points"}
+        if "analysis" not in config and set(config) & fields:
+            raise ConfigError("AnalysisParams.from_config takes the whole configuration (with an "
+                              "'analysis' section), not the section itself")
+        section = config.get("analysis") or {}
+        unknown = sorted(set(section) - fields)
+        if unknown:
+            raise ConfigError(f"analysis: unknown key(s) {', '.join(map(repr, unknown))}; "
+                              f"allowed: {', '.join(sorted(fields))}")
+        kwargs = dict(section)
+        for key in ("bulk", "near_bottom"):
+            if key in kwargs:
+                kwargs[key] = tuple(kwargs[key])
+        return cls(**kwargs)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as plain JSON-able values."""
+        return {k: list(v) if isinstance(v, tuple) else v
+                for k, v in dataclasses.asdict(self).items()}
+
+
+# --------------------------------------------------------------------------------------------
+# building blocks
+
+
+def _realizations(ds: xr.Dataset) -> tuple[int, np.ndarray, np.ndarray]:
+    """R, the realization of each particle and of each contact (single packing: R = 1)."""
+    n, c = ds.sizes["particle"], ds.sizes["contact"]
+    if "realization" not in ds.variables:
+        return 1, np.zeros(n, dtype=np.int64), np.zeros(c, dtype=np.int64)
+    if "contact_realization" not in ds.variables:
+        raise AnalysisError("merged packings need contact_realization beside realization")
+    r = int(ds.sizes.get("realization", ds.attrs.get("n_realizations", 0)))
+    preal = ds["realization"].values.astype(np.int64)
+    creal = ds["contact_realization"].values.astype(np.int64)
+    if preal.size and (preal.min() < 0 or preal.max() >= r):
+        raise AnalysisError(f"particle realization indices outside 0 .. {r - 1}")
+    if creal.size and (creal.min() < 0 or creal.max() >= r):
+        raise AnalysisError(f"contact realization indices outside 0 .. {r - 1}")
+    return r, preal, creal
+
+
+def particle_regions(ds: xr.Dataset, params: AnalysisParams) -> dict[str, np.ndarray]:
+    """Region name -> bool (N,) membership (needs ``h``, ``bottom_layer``, ``bottom_class``)."""
+    h = ds["h"].values
+    layer = ds["bottom_layer"].values.astype(bool)
+    regions = {
+        "bulk": (h > params.bulk[0]) & (h < params.bulk[1]),
+        "near_bottom": (h > params.near_bottom[0]) & (h < params.near_bottom[1]),
+        "bottom_layer": layer,
+    }
+    if ds.attrs.get("bottom") == "arcs" or "arc_sense" in ds.variables:
+        cls = ds["bottom_class"].values
+        regions["bottom_convex"] = cls == CONVEX
+        regions["bottom_concave"] = cls == CONCAVE
+        if np.any(cls == CUSP):
+            regions["bottom_cusp"] = cls == CUSP
+    return regions
+
+
+def force_sets(ds: xr.Dataset, params: AnalysisParams) -> dict[str, np.ndarray]:
+    """Contact-set name -> bool (C,) membership, for a Dataset with ``contact_class``."""
+    h = ds["h"].values
+    a = ds["a"].values.astype(np.int64)
+    b = ds["b"].values.astype(np.int64)
+    pair = b >= 0
+    in_bulk = (h > params.bulk[0]) & (h < params.bulk[1])
+    bulk = np.zeros(a.size, dtype=bool)
+    bulk[pair] = in_bulk[a[pair]] & in_bulk[b[pair]]
+    return {"bulk": bulk, "layer_to_layer": ds["contact_class"].values == LAYER_TO_LAYER}
+
+
+def _centres_bounds(edges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return 0.5 * (edges[:-1] + edges[1:]), np.stack([edges[:-1], edges[1:]], axis=1)
+
+
+def _height_edges(h: np.ndarray, width: float) -> np.ndarray:
+    if h.size == 0:
+        return np.array([0.0, width])
+    lo = min(0.0, math.floor(float(h.min()) / width) * width)
+    n = max(1, math.floor((float(h.max()) - lo) / width) + 1)
+    return lo + width * np.arange(n + 1)
+
+
+class _Collector:
+    """Gathers (name, dims, array) triples into a Dataset."""
+
+    def __init__(self) -> None:
+        self.vars: dict[str, tuple[tuple[str, ...], np.ndarray]] = {}
+
+    def add(self, name: str, dims: tuple[str, ...], value: Any) -> None:
+        self.vars[name] = (dims, np.asarray(value))
+
+
+def _region_stats(out: _Collector, q: xr.Dataset, regions: dict[str, np.ndarray],
+                  preal: np.ndarray, edges: np.ndarray, boot: dist.Bootstrap) -> None:
+    weight = q["weight"].values
+    n_c = q["n_c"].values.astype(np.int64)
+    k = int(n_c.max()) + 1 if n_c.size else 1
+    g, nb = len(regions), edges.size - 1
+    arr = {name: np.full(shape, np.nan) for name, shape in [
+        ("rho_nc", (g, k)), ("rho_nc_error", (g, k)), ("mean_weight", (g,)),
+        ("p_w", (g, nb)), ("p_w_error", (g, nb)), ("w2", (g,)), ("w2_error", (g,)),
+        ("mean_weight_nc", (g, k)), ("p_w_nc", (g, k, nb)), ("p_w_nc_error", (g, k, nb)),
+        ("p_w_nc_own", (g, k, nb)), ("p_w_nc_own_error", (g, k, nb))]}
+    region_count = np.zeros(g, dtype=np.int64)
+    nc_count = np.zeros((g, k), dtype=np.int64)
+    for i, mask in enumerate(regions.values()):
+        real, wgt, nc = preal[mask], weight[mask], n_c[mask]
+        region_count[i] = wgt.size
+        nc_count[i] = np.bincount(nc, minlength=k)
+        frac = dist.fractions(nc, real, k, boot)
+        arr["rho_nc"][i], arr["rho_nc_error"][i] = frac.density, frac.error
+        w, arr["mean_weight"][i] = dist.rescaled(wgt)
+        hist = dist.density(w, real, edges, boot)
+        arr["p_w"][i], arr["p_w_error"][i] = hist.density, hist.error
+        arr["w2"][i], arr["w2_error"][i] = dist.moment(wgt, real, 2, boot)
+        for j in range(k):
+            sel = nc == j
+            if not sel.any():
+                continue
+            hist = dist.density(w[sel], real[sel], edges, boot)
+            arr["p_w_nc"][i, j], arr["p_w_nc_error"][i, j] = hist.density, hist.error
+            w_own, arr["mean_weight_nc"][i, j] = dist.rescaled(wgt[sel])
+            hist = dist.density(w_own, real[sel], edges, boot)
+            arr["p_w_nc_own"][i, j], arr["p_w_nc_own_error"][i, j] = hist.density, hist.error
+    out.add("region_count", ("region",), region_count)
+    out.add("nc_count", ("region", "n_c"), nc_count)
+    for name in ("rho_nc", "rho_nc_error", "mean_weight_nc"):
+        out.add(name, ("region", "n_c"), arr[name])
+    for name in ("mean_weight", "w2", "w2_error"):
+        out.add(name, ("region",), arr[name])
+    for name in ("p_w", "p_w_error"):
+        out.add(name, ("region", "w"), arr[name])
+    for name in ("p_w_nc", "p_w_nc_error", "p_w_nc_own", "p_w_nc_own_error"):
+        out.add(name, ("region", "n_c", "w"), arr[name])
+    out.add("n_c", ("n_c",), np.arange(k, dtype=np.int32))
+
+
+def _slice_stats(out: _Collector, q: xr.Dataset, params: AnalysisParams, preal: np.ndarray,
+                 edges: np.ndarray, boot: dist.Bootstrap) -> None:
+    h, weight = q["h"].values, q["weight"].values
+    in_bulk = (h > params.bulk[0]) & (h < params.bulk[1])
+    slice_edges = np.linspace(params.bulk[0], params.bulk[1], params.bulk_slices + 1)
+    which = np.where(in_bulk, dist.bin_index(h, slice_edges), -1)
+    s, nb = params.bulk_slices, edges.size - 1
+    count = np.zeros(s, dtype=np.int64)
+    mean_w = np.full(s, np.nan)
+    p, err = np.full((s, nb), np.nan), np.full((s, nb), np.nan)
+    for i in range(s):
+        sel = which == i
+        count[i] = sel.sum()
+        w, mean_w[i] = dist.rescaled(weight[sel])
+        hist = dist.density(w, preal[sel], edges, boot)
+        p[i], err[i] = hist.density, hist.error
+    out.add("bulk_slice", ("bulk_slice",), np.arange(s, dtype=np.int32))
+    out.add("bulk_slice_bounds", ("bulk_slice", "bounds"), _centres_bounds(slice_edges)[1])
+    out.add("slice_count", ("bulk_slice",), count)
+    out.add("mean_weight_slice", ("bulk_slice",), mean_w)
+    out.add("p_w_slice", ("bulk_slice", "w"), p)
+    out.add("p_w_slice_error", ("bulk_slice", "w"), err)
+
+
+def _height_stats(out: _Collector, q: xr.Dataset, params: AnalysisParams, preal: np.ndarray,
+                  boot: dist.Bootstrap) -> None:
+    h, weight = q["h"].values, q["weight"].values
+    edges = _height_edges(h, params.height_bin)
+    which = dist.bin_index(h, edges)
+    n_bins = edges.size - 1
+    count = np.bincount(which[which >= 0], minlength=n_bins).astype(np.int64)
+    total = np.bincount(which[which >= 0], weight[which >= 0], minlength=n_bins)
+    mean_w = np.full(n_bins, np.nan)
+    np.divide(total, count, out=mean_w, where=count > 0)
+    w2, w2_err = dist.grouped_moment(weight, which, n_bins, preal, 2, boot)
+    centres, bounds = _centres_bounds(edges)
+    out.add("height", ("height",), centres)
+    out.add("height_bounds", ("height", "bounds"), bounds)
+    out.add("height_count", ("height",), count)
+    out.add("mean_weight_height", ("height",), mean_w)
+    out.add("w2_height", ("height",), w2)
+    out.add("w2_height_error", ("height",), w2_err)
+
+
+def _force_stats(out: _Collector, q: xr.Dataset, sets: dict[str, np.ndarray], creal: np.ndarray,
+                 f_edges: np.ndarray, phi_edges: np.ndarray, boot: dist.Bootstrap,
+                 n_scatter: int, rng: np.random.Generator) -> None:
+    force, force_z, angle = q["force"].values, q["force_z"].values, q["angle"].values
+    g, nb, nphi = len(sets), f_edges.size - 1, phi_edges.size - 1
+    arr = {name: np.full(shape, np.nan) for name, shape in [
+        ("mean_force", (g,)), ("mean_force_z", (g,)), ("p_f", (g, nb)), ("p_f_error", (g, nb)),
+        ("p_fz", (g, nb)), ("p_fz_error", (g, nb)), ("p_fz_predicted", (g, nb)),
+        ("p_fz_predicted_error", (g, nb)), ("p_phi", (g, nphi)), ("p_phi_error", (g, nphi)),
+        ("f2", (g,)), ("f2_error", (g,)), ("f3", (g,)), ("f3_error", (g,)),
+        ("scatter_f", (g, n_scatter)), ("scatter_phi", (g, n_scatter))]}
+    count = np.zeros(g, dtype=np.int64)
+    scatter_count = np.zeros(g, dtype=np.int64)
+    for i, mask in enumerate(sets.values()):
+        real, mag, vert, phi = creal[mask], force[mask], force_z[mask], angle[mask]
+        count[i] = mag.size
+        f, arr["mean_force"][i] = dist.rescaled(mag)
+        fz, arr["mean_force_z"][i] = dist.rescaled(vert)
+        for name, values, edges in (("p_f", f, f_edges), ("p_fz", fz, f_edges),
+                                    ("p_phi", phi, phi_edges)):
+            hist = dist.density(values, real, edges, boot)
+            arr[name][i], arr[f"{name}_error"][i] = hist.density, hist.error
+        arr["f2"][i], arr["f2_error"][i] = dist.moment(mag, real, 2, boot)
+        arr["f3"][i], arr["f3_error"][i] = dist.moment(mag, real, 3, boot)
+        if mag.size:
+            hist = predict_fz(mag, real, f_edges, boot)
+            arr["p_fz_predicted"][i], arr["p_fz_predicted_error"][i] = hist.density, hist.error
+        m = min(mag.size, n_scatter)
+        pick = np.sort(rng.choice(mag.size, size=m, replace=False)) if m else np.zeros(0, int)
+        arr["scatter_f"][i, :m], arr["scatter_phi"][i, :m] = f[pick], phi[pick]
+        scatter_count[i] = m
+    out.add("force_count", ("force_set",), count)
+    out.add("scatter_count", ("force_set",), scatter_count)
+    for name in ("mean_force", "mean_force_z", "f2", "f2_error", "f3", "f3_error"):
+        out.add(name, ("force_set",), arr[name])
+    for name in ("p_f", "p_f_error"):
+        out.add(name, ("force_set", "f"), arr[name])
+    for name in ("p_fz", "p_fz_error", "p_fz_predicted", "p_fz_predicted_error"):
+        out.add(name, ("force_set", "f_z"), arr[name])
+    for name in ("p_phi", "p_phi_error"):
+        out.add(name, ("force_set", "phi"), arr[name])
+    for name in ("scatter_f", "scatter_phi"):
+        out.add(name, ("force_set", "scatter_point"), arr[name])
+
+
+def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> xr.Dataset:
+    """Every distribution of STUDY.md section 3 for one scenario, with errors and counts.
+
+    Parameters
+    ----------
+    merged : xarray.Dataset
+        Merged realizations (:func:`granstudy.analysis.merge.merge_files`) or a single
+        packing (then R = 1 and every error is NaN).
+    params : AnalysisParams, optional
+        Defaults: ``AnalysisParams()``.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dimensions ``region``, ``n_c``, ``w``, ``bulk_slice``, ``height``,
+        ``force_set``, ``f``, ``f_z``, ``phi``, ``scatter_point``, ``bounds``; the
+        variables are listed in the module doc.  Annotated with units and long names.
+    """
+    params = AnalysisParams() if params is None else params
+    n_real, preal, creal = _realizations(merged)
+    q = contact_quantities(particle_quantities(merged))
+    boot_seed, scatter_seed = np.random.SeedSequence(params.bootstrap_seed).spawn(2)
+    boot = dist.Bootstrap.draw(n_real, params.bootstrap_samples, boot_seed)
+    rng = np.random.default_rng(scatter_seed)
+
+    w_edges = dist.uniform_edges(params.w_max, params.bins)
+    phi_edges = dist.uniform_edges(np.pi, params.bins)
+    regions = particle_regions(q, params)
+    sets = force_sets(q, params)
+
+    out = _Collector()
+    _region_stats(out, q, regions, preal, w_edges, boot)
+    _slice_stats(out, q, params, preal, w_edges, boot)
+    _height_stats(out, q, params, preal, boot)
+    largest = max((int(mask.sum()) for mask in sets.values()), default=0)
+    n_scatter = min(params.scatter_points, largest)
+    _force_stats(out, q, sets, creal, w_edges, phi_edges, boot, n_scatter, rng)
+
+    w_centres, w_bounds = _centres_bounds(w_edges)
+    phi_centres, phi_bounds = _centres_bounds(phi_edges)
+    out.add("region", ("region",), np.array(list(regions), dtype=str))
+    out.add("force_set", ("force_set",), np.array(list(sets), dtype=str))
+    for name in ("w", "f", "f_z"):
+        out.add(name, (name,), w_centres)
+        out.add(f"{name}_bounds", (name, "bounds"), w_bounds)
+    out.add("phi", ("phi",), phi_centres)
+    out.add("phi_bounds", ("phi", "bounds"), phi_bounds)
+
+    coords = ("region", "n_c", "w", "f", "f_z", "phi", "bulk_slice", "height", "force_set")
+    ds = xr.Dataset({k: v for k, v in out.vars.items() if k not in coords},
+                    coords={k: out.vars[k] for k in coords})
+    src = merged.attrs
+    ds.attrs = {
+        "title": f"granstudy statistics, scenario {src.get('scenario', '?')}",
+        "description": "weight, n_c and force distributions of one scenario with bootstrap "
+                       "errors over realizations (STUDY.md section 3); layout in the doc of "
+                       "granstudy.analysis.stats",
+        "Conventions": "CF-1.10",
+        "scenario": str(src.get("scenario", "")),
+        "n_realizations": int(n_real),
+        "bottom": str(src.get("bottom", "flat")),
+        "n_particles": int(src.get("n_particles", merged.sizes["particle"] // n_real)),
+        "bulk_range": list(params.bulk),
+        "near_bottom_range": list(params.near_bottom),
+        "bootstrap_samples": int(params.bootstrap_samples),
+        "bootstrap_seed": int(params.bootstrap_seed),
+        "analysis_params": json.dumps(params.to_dict(), sort_keys=True),
+        "bottom_classes": " ".join(BOTTOM_CLASSES),
+        "granstudy_version": __version__,
+        "packings_granstudy_version": str(src.get("granstudy_version", "")),
+        "scenario_config": str(src.get("scenario_config", "")),
+    }
+    return annotate(ds)
+
+
+__all__ = ["AnalysisParams", "SCATTER_POINTS", "compute_stats", "force_sets", "particle_regions"]

@@ -1,0 +1,211 @@
+"""Weights, n_c and contact classes (STUDY.md section 3), vectorised over a contact list.
+
+Works on one packing or on merged realizations (:mod:`granstudy.analysis.merge`):
+contact indices ``a``, ``b`` point into the Dataset's own ``particle`` dimension,
+``b = -1`` is the bottom, and ``fx``, ``fz`` are the force exerted on ``a`` by ``b``.
+
+Definitions (gravity g = 1 along -z, forces in m0 g):
+
+- **Bottom layer**: the particles with at least one bottom contact.
+- **Weight** of particle j: W_j = m_j g + sum over the particles i above j
+  (z_i > z_j) of the downward vertical component of the force of i on j.
+  Intralayer contacts are included.  Contacts between two centres at exactly the
+  same height are horizontal and count for neither particle.
+- **n_c** of particle j: the number of particles above j (z_i > z_j) that touch
+  it.  For a bottom-layer particle, contacts with other bottom-layer particles
+  (intralayer contacts) are not counted.  Every listed contact has overlap > 0,
+  so every such particle presses on j.
+- **Bottom class** of a bottom-layer particle (codes in :data:`BOTTOM_CLASSES`):
+  ``flat`` on a flat bottom; on an arcs bottom ``convex`` or ``concave`` by the
+  sense of the arc its bottom contact lies on, ``cusp`` if it touches two arcs.
+  Particles outside the bottom layer get :data:`NOT_BOTTOM` (-1).
+- **Contact angle** phi in [0, pi]: the direction of the line from the lower to
+  the upper centre, from the +x axis.  A frictionless Hertz force acts along the
+  line of centres, so phi is taken from the force vector.  For a bottom contact
+  the lower "centre" is the contact point (phi is the direction of the normal).
+  A contact between centres at exactly the same height gets 0 or pi.
+- **Contact class** (codes in :data:`CONTACT_CLASSES`): ``interior`` (two
+  particles neither of which is in the bottom layer), ``intralayer`` (both in the
+  bottom layer), ``layer_to_layer`` (exactly one in the bottom layer),
+  ``bottom`` (a particle and the bottom, ``b = -1``).
+
+Class codes are stored as small integers; the variable's ``flag_values`` and
+``flag_meanings`` attributes (CF convention) and a ``bottom_class_names`` /
+``contact_class_names`` list attribute name them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from ..metadata import annotate
+from ..params import G
+from .errors import AnalysisError
+
+#: Names of the bottom classes; a particle's ``bottom_class`` indexes this tuple.
+BOTTOM_CLASSES = ("flat", "convex", "concave", "cusp")
+FLAT, CONVEX, CONCAVE, CUSP = range(4)
+#: ``bottom_class`` of a particle that is not in the bottom layer.
+NOT_BOTTOM = -1
+
+#: Names of the contact classes; a contact's ``contact_class`` indexes this tuple.
+CONTACT_CLASSES = ("interior", "intralayer", "layer_to_layer", "bottom")
+INTERIOR, INTRALAYER, LAYER_TO_LAYER, BOTTOM = range(4)
+
+_NEEDED = ("z", "mass", "a", "b", "fx", "fz")
+
+
+def _require(ds: xr.Dataset, names: tuple[str, ...], what: str) -> None:
+    missing = [n for n in names if n not in ds.variables]
+    if missing:
+        raise AnalysisError(f"{what} needs the variables {', '.join(missing)}, which the "
+                            "Dataset lacks (is it a granstudy packing or merged packings?)")
+
+
+def _flag_attrs(kind: str, names: tuple[str, ...], with_none: bool) -> dict:
+    values = list(range(len(names)))
+    meanings = list(names)
+    if with_none:
+        values = [NOT_BOTTOM] + values
+        meanings = ["none"] + meanings
+    return {"flag_values": np.array(values, dtype=np.int8), "flag_meanings": " ".join(meanings),
+            f"{kind}_names": list(names)}
+
+
+def _contact_arrays(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
+    return ds["a"].values.astype(np.int64), ds["b"].values.astype(np.int64)
+
+
+def bottom_layer_mask(ds: xr.Dataset) -> np.ndarray:
+    """bool (N,): the particles that touch the bottom."""
+    _require(ds, ("a", "b"), "the bottom layer")
+    a, b = _contact_arrays(ds)
+    mask = np.zeros(ds.sizes["particle"], dtype=bool)
+    mask[a[b < 0]] = True
+    return mask
+
+
+def _bottom_class(ds: xr.Dataset, in_layer: np.ndarray) -> np.ndarray:
+    n = ds.sizes["particle"]
+    cls = np.full(n, NOT_BOTTOM, dtype=np.int8)
+    shape = ds.attrs.get("bottom", "arcs" if "arc_sense" in ds.variables else "flat")
+    if shape == "flat":
+        cls[in_layer] = FLAT
+        return cls
+    _require(ds, ("arc", "arc_sense"), "the bottom classes of an arcs bottom")
+    a, b = _contact_arrays(ds)
+    on_bottom = b < 0
+    who = a[on_bottom]
+    arc = ds["arc"].values.astype(np.int64)[on_bottom]
+    sense = ds["arc_sense"].values.astype(np.int64)
+    if arc.size and (arc.min() < 0 or arc.max() >= sense.size):
+        raise AnalysisError(f"bottom contacts name arcs outside 0..{sense.size - 1}")
+    n_arcs = max(sense.size, 1)
+    distinct = np.unique(who * n_arcs + arc)  # each (particle, arc) pair once
+    n_touched = np.bincount(distinct // n_arcs, minlength=n)
+    convex = np.bincount(who, sense[arc] > 0, minlength=n) > 0
+    cls[in_layer & convex] = CONVEX
+    cls[in_layer & ~convex] = CONCAVE
+    cls[n_touched >= 2] = CUSP
+    return cls
+
+
+def particle_quantities(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the per-particle ``weight``, ``n_c``, ``bottom_layer`` and ``bottom_class``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A packing or merged packings: ``z``, ``mass`` (particle); ``a``, ``b``,
+        ``fx``, ``fz`` (contact); for an arcs bottom also ``arc`` and ``arc_sense``.
+
+    Returns
+    -------
+    xarray.Dataset
+        A new Dataset (the input is not modified) with, on ``particle``:
+        ``weight`` float64 (m0 g), ``n_c`` int32, ``bottom_layer`` int8 (0/1),
+        ``bottom_class`` int8 (-1 or an index into :data:`BOTTOM_CLASSES`).
+    """
+    _require(ds, _NEEDED, "the weights")
+    n = ds.sizes["particle"]
+    a, b = _contact_arrays(ds)
+    z = ds["z"].values
+    mass = ds["mass"].values
+    fz = ds["fz"].values
+    in_layer = bottom_layer_mask(ds)
+
+    pair = b >= 0
+    ap, bp, fzp = a[pair], b[pair], fz[pair]
+    b_above = z[bp] > z[ap]  # b presses on a: the downward component on a is -fz
+    a_above = z[ap] > z[bp]  # a presses on b: the force on b is -F, downward component +fz
+    vertical = b_above | a_above
+    receiver = np.where(b_above, ap, bp)[vertical]
+    giver = np.where(b_above, bp, ap)[vertical]
+    down = np.where(b_above, -fzp, fzp)[vertical]
+
+    weight = mass * G + np.bincount(receiver, down, minlength=n)
+    counted = ~(in_layer[receiver] & in_layer[giver])
+    n_c = np.bincount(receiver[counted], minlength=n).astype(np.int32)
+
+    out = ds.assign(
+        weight=("particle", weight),
+        n_c=("particle", n_c),
+        bottom_layer=("particle", in_layer.astype(np.int8)),
+        bottom_class=("particle", _bottom_class(ds, in_layer)),
+    )
+    out["bottom_class"].attrs.update(_flag_attrs("bottom_class", BOTTOM_CLASSES, with_none=True))
+    return out
+
+
+def contact_quantities(ds: xr.Dataset) -> xr.Dataset:
+    """``ds`` with the per-contact ``angle``, ``force``, ``force_z`` and ``contact_class``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        As for :func:`particle_quantities`.
+
+    Returns
+    -------
+    xarray.Dataset
+        A new Dataset with, on ``contact``: ``angle`` float64 phi in [0, pi] (rad),
+        ``force`` float64 |F| (m0 g), ``force_z`` float64 |F_z| (m0 g),
+        ``contact_class`` int8 (an index into :data:`CONTACT_CLASSES`).
+    """
+    _require(ds, ("a", "b", "fx", "fz"), "the contact quantities")
+    a, b = _contact_arrays(ds)
+    fx = ds["fx"].values
+    fz = ds["fz"].values
+    # flip F where it points down so that it runs from the lower to the upper centre
+    flip = np.where(fz < 0, -1.0, 1.0)
+    angle = np.arctan2(np.abs(fz), flip * fx)
+    in_layer = bottom_layer_mask(ds)
+    pair = b >= 0
+    both = np.zeros(a.size, dtype=np.int8)
+    both[pair] = in_layer[a[pair]].astype(np.int8) + in_layer[b[pair]].astype(np.int8)
+    cls = np.choose(both, [INTERIOR, LAYER_TO_LAYER, INTRALAYER]).astype(np.int8)
+    cls[~pair] = BOTTOM
+    out = ds.assign(
+        angle=("contact", angle),
+        force=("contact", np.hypot(fx, fz)),
+        force_z=("contact", np.abs(fz)),
+        contact_class=("contact", cls),
+    )
+    out["contact_class"].attrs.update(
+        _flag_attrs("contact_class", CONTACT_CLASSES, with_none=False))
+    return out
+
+
+def annotate_packing(ds: xr.Dataset) -> xr.Dataset:
+    """One packing (or merged packings) with every per-particle and per-contact quantity.
+
+    Adds ``weight``, ``n_c``, ``bottom_layer``, ``bottom_class`` (particle) and
+    ``angle``, ``force``, ``force_z``, ``contact_class`` (contact), with units and
+    long names from the registry.  This is what the figures that draw a packing read.
+    """
+    return annotate(contact_quantities(particle_quantities(ds)))
+
+
+__all__ = ["AnalysisError", "BOTTOM_CLASSES", "CONTACT_CLASSES", "NOT_BOTTOM", "annotate_packing",
+           "bottom_layer_mask", "contact_quantities", "particle_quantities"]

@@ -1,0 +1,183 @@
+"""Tiny packings for the analysis tests, built by hand or by the real protocol.
+
+- :func:`packing_dataset`: a contract-conforming Dataset from centres and radii;
+  the contact list (every overlap > 0) and the undamped Hertz forces are computed
+  exactly by brute force, the static residual from them.
+- :func:`hex_crystal`, :func:`column`, :func:`rest_height`: positions of exactly
+  static arrangements (forces solved from the force balance), for known weights.
+- :func:`real_packing`: a small packing made by :func:`granstudy.packing.make_packing`
+  (cached per scenario and seed; a fresh copy each call).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+import xarray as xr
+
+from granstudy.check import brute_force_pairs
+from granstudy.dataset import packing_to_dataset
+from granstudy.geometry import BottomProfile
+from granstudy.packing import Contacts, Packing, RunLog, disk_mass, make_packing, static_residual
+from granstudy.params import G, Bottom, Material, Protocol, Scenario
+
+#: Scenario of the small flat-bottom real packings.
+SMALL_FLAT = Scenario("small_flat", n_particles=60, width=8.0)
+#: Scenario of the small curved-bottom real packings: hill on [0, 6), valley on [6, 12).
+SMALL_CURVED = Scenario("small_curved", n_particles=120, width=12.0, radius_min=0.49,
+                        radius_max=0.51, bottom=Bottom("arcs", arc_radius=6.0))
+
+
+def _bisect(fun, lo: float, hi: float, iterations: int = 200) -> float:
+    """Root of a monotonic ``fun`` on [lo, hi] (signs differ at the ends)."""
+    f_lo = fun(lo)
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        f_mid = fun(mid)
+        if (f_mid > 0) == (f_lo > 0):
+            lo, f_lo = mid, f_mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _bottom_forces(profile: BottomProfile, stiffness: float, x: float, z: float, r: float):
+    """[(arc, overlap, fx, fz)] of one disk's bottom contacts."""
+    found = []
+    for arc, overlap, nx, nz in profile.contacts(x, z, r):
+        reff = float(profile.effective_radius(np.array(r), np.array(arc)))
+        fn = stiffness * np.sqrt(reff) * overlap**1.5
+        found.append((arc, overlap, fn * nx, fn * nz))
+    return found
+
+
+def packing_dataset(x, z, radius, width: float, bottom: Bottom | None = None,
+                    deformation: float = 1e-3, name: str = "factory", seed: int = 0,
+                    force_tol: float = 1e-9) -> xr.Dataset:
+    """The Dataset of disks at (x, z) with radii ``radius`` on ``bottom`` (default flat).
+
+    The contacts are every overlap > 0 (brute force, minimum image in x), with
+    undamped Hertz forces; ``max_residual`` is computed from them.  The Dataset
+    follows the per-packing contract when the arrangement is static to ``force_tol``.
+    """
+    x = np.asarray(x, dtype=float) % width
+    z = np.asarray(z, dtype=float)
+    radius = np.broadcast_to(np.asarray(radius, dtype=float), x.shape).copy()
+    bottom = Bottom() if bottom is None else bottom
+    scenario = Scenario(name, n_particles=x.size, width=width, radius_min=float(radius.min()),
+                        radius_max=float(radius.max()), bottom=bottom,
+                        material=Material(deformation=deformation),
+                        protocol=Protocol(force_tol=force_tol))
+    profile = BottomProfile.from_bottom(bottom, width)
+    k = scenario.material.stiffness
+    mass = disk_mass(radius)
+
+    i, j, dx, dz, overlap = brute_force_pairs(x, z, radius, width)
+    dist = np.hypot(dx, dz)
+    fn = k * np.sqrt(radius[i] * radius[j] / (radius[i] + radius[j])) * overlap**1.5
+    rows = [(int(p), int(q), f * ddx / d, f * ddz / d, o, -1)
+            for p, q, ddx, ddz, d, f, o in zip(i, j, dx, dz, dist, fn, overlap)]
+    for p in range(x.size):
+        for arc, o, fx, fz in _bottom_forces(profile, k, x[p], z[p], radius[p]):
+            rows.append((p, -1, fx, fz, o, arc))
+    cols = list(zip(*rows)) if rows else [()] * 6
+    contacts = Contacts(np.array(cols[0], dtype=np.int64), np.array(cols[1], dtype=np.int64),
+                        np.array(cols[2], dtype=float), np.array(cols[3], dtype=float),
+                        np.array(cols[4], dtype=float), np.array(cols[5], dtype=np.int64))
+    residual = static_residual(contacts, mass, x.size)
+    log = RunLog(0.0, 0, 0, True, 0, 0.0, 0.0, 0.0)
+    packing = Packing(scenario, seed, profile, np.stack([x, z], axis=1), radius, mass,
+                      z - profile.height(x), contacts, residual, log)
+    return packing_to_dataset(packing)
+
+
+def stiffness(deformation: float = 1e-3) -> float:
+    """Hertz k for ``deformation``."""
+    return Material(deformation=deformation).stiffness
+
+
+def rest_height(profile: BottomProfile, x: float, r: float, load: float,
+                deformation: float = 1e-3) -> float:
+    """Height z at which the bottom pushes a disk at x up with ``load`` (m0 g).
+
+    Meant for symmetric spots (a hill top, a valley floor, a symmetric cusp), where
+    the bottom force is vertical.
+    """
+    k = stiffness(deformation)
+    base = float(profile.height(np.array(x)))
+
+    def excess(z: float) -> float:
+        return sum(f[3] for f in _bottom_forces(profile, k, x, z, r)) - load
+
+    return _bisect(excess, base, base + 3 * r)
+
+
+def column(n: int, r: float = 0.5, x0: float = 4.0, deformation: float = 1e-3):
+    """A vertical stack of n equal disks on a flat bottom, exactly static.
+
+    Returns (x, z, radius): the disk k from the bottom carries (n - k) m g.
+    """
+    k = stiffness(deformation)
+    m = float(disk_mass(np.array(r)))
+    z = np.empty(n)
+    z[0] = r - (n * m * G / (k * np.sqrt(r))) ** (2 / 3)
+    k_pair = k * np.sqrt(r / 2)
+    for q in range(n - 1):
+        delta = ((n - q - 1) * m * G / k_pair) ** (2 / 3)
+        z[q + 1] = z[q] + 2 * r - delta
+    return np.full(n, x0), z, np.full(n, r)
+
+
+def hex_crystal(n_x: int = 6, n_rows: int = 5, r: float = 0.5, squeeze: float = 1e-3,
+                deformation: float = 1e-3):
+    """A hexagonal crystal of equal disks on a flat bottom, exactly static.
+
+    Rows of ``n_x`` disks at spacing s = 2 r (1 - squeeze), so neighbours in a row
+    overlap slightly (exactly horizontal contacts); row q + 1 sits in the hollows
+    of row q.  The overlap of each diagonal contact is solved so that its vertical
+    component carries half the weight above: a disk in row q (from the bottom)
+    has W = (n_rows - q) m g, and the bottom pushes each bottom disk with n_rows m g.
+
+    Returns (x, z, radius, width, row).
+    """
+    k = stiffness(deformation)
+    m = float(disk_mass(np.array(r)))
+    s = 2 * r * (1 - squeeze)
+    width = n_x * s
+    k_pair = k * np.sqrt(r / 2)
+    zrow = np.empty(n_rows)
+    zrow[0] = r - (n_rows * m * G / (k * np.sqrt(r))) ** (2 / 3)
+    for q in range(n_rows - 1):
+        carried = 0.5 * (n_rows - q - 1) * m * G
+
+        def excess(delta: float) -> float:
+            d = 2 * r - delta
+            return k_pair * delta**1.5 * np.sqrt(d * d - s * s / 4) / d - carried
+
+        delta = _bisect(excess, 0.0, 0.5 * r)
+        d = 2 * r - delta
+        zrow[q + 1] = zrow[q] + np.sqrt(d * d - s * s / 4)
+    row = np.repeat(np.arange(n_rows), n_x)
+    col = np.tile(np.arange(n_x), n_rows)
+    x = (col + 0.5 * (row % 2) + 0.25) * s
+    return x, zrow[row], np.full(x.size, r), width, row
+
+
+@lru_cache(maxsize=None)
+def _real(scenario: Scenario, seed: int) -> xr.Dataset:
+    return packing_to_dataset(make_packing(scenario, seed))
+
+
+def real_packing(seed: int = 0, scenario: Scenario = SMALL_FLAT) -> xr.Dataset:
+    """A small static packing made by the real protocol (a fresh copy)."""
+    return _real(scenario, seed).copy(deep=True)
+
+
+def with_seed(ds: xr.Dataset, seed: int) -> xr.Dataset:
+    """A copy of a packing Dataset that claims another seed (for merge tests)."""
+    out = ds.copy(deep=True)
+    out.attrs["seed"] = int(seed)
+    return out
