@@ -40,6 +40,8 @@ from .params import G, M0, R0, Scenario
 GAS_GAP = 0.02
 #: Dynamics-only mode checks the static residual every this many steps.
 CHECK_EVERY = 50
+#: FIRE's largest step is at most this fraction of the fastest vibration period.
+FIRE_STEPS_PER_PERIOD = 5.0
 #: Give up placing the gas after this many candidates per disk.
 MAX_CANDIDATES_PER_DISK = 2000
 
@@ -225,7 +227,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
         t_max, ke_tol, f_tol, max_steps = proto.settle_max_time, proto.settle_kinetic_energy, 0.0, 2**62
     else:
         t_max, ke_tol, f_tol, max_steps = proto.max_time, 0.0, proto.force_tol, 2**62
-    status, t, steps, rebuilds, _, ke, residual = dyn.run_dynamics(
+    status, t, steps, rebuilds, last_dt, ke, residual = dyn.run_dynamics(
         state.pos, state.vel, state.radius, state.mass, *common, mat.damping, *arcs,
         profile.max_height, floor_z, proto.skin, fixed_dt, proto.dt_max, proto.steps_per_period,
         proto.steps_per_collision, proto.settle_min_time if proto.quench else 0.0, t_max,
@@ -243,11 +245,14 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
     quench_steps = 0
     tic = time.perf_counter()
     if proto.quench:
-        dt_start = min(proto.fire_dt_max, fixed_dt if fixed_dt > 0 else proto.dt_max)
+        # FIRE's step may grow to a fraction of the fastest vibration period of the
+        # settled pile (velocity Verlet is unstable beyond T / pi), which the last
+        # adaptive step resolves with steps_per_period steps: stiffer grains, smaller steps.
+        fire_dt_max = min(proto.fire_dt_max, last_dt * proto.steps_per_period / FIRE_STEPS_PER_PERIOD)
         status, quench_steps, residual = run_fire(
             state.pos, state.vel, state.radius, state.mass, *common, *arcs, profile.max_height,
-            proto.skin, dt_start, proto.fire_dt_max, proto.force_tol, proto.max_quench_steps,
-            overlap_limit)
+            proto.skin, min(last_dt, fire_dt_max), fire_dt_max, proto.force_tol,
+            proto.max_quench_steps, overlap_limit)
         _raise_for(status, "quench", residual, t, quench_steps, scenario, seed)
         if status != dyn.DONE:
             raise PackingError(

@@ -9,7 +9,7 @@ from granstudy.dataset import write_netcdf
 
 with open(snakemake.log[0], "w") as log:
     sys.stderr = log
-    params = AnalysisParams.from_config(snakemake.params.analysis)
+    params = AnalysisParams.from_config({"analysis": snakemake.params.analysis})
     with xr.open_dataset(snakemake.input[0]) as merged:
         stats = compute_stats(merged.load(), params)
     write_netcdf(stats, snakemake.output[0])
