@@ -34,7 +34,30 @@ scenarios:
     realizations: 40
     protocol: {quench: false, force_tol: 1.0e-4, max_time: 3000.0}
 
+  # Boundary experiments the study proposes (not in the default run; `snakemake experiments`):
+  weakpoly_cusps:
+    # "two circle segments of radius 20 glued together" read as two convex arcs meeting in cusps
+    realizations: 200
+    radius: {min: 0.49, max: 0.51}
+    bottom:
+      shape: arcs
+      arcs:
+        - {radius: 20.0, sense: convex, span: 12.0}
+        - {radius: 20.0, sense: convex, span: 12.0}
+  weakpoly_largebottom:
+    # a first row of 14 larger disks laid on the flat bottom before the rest settles onto it
+    realizations: 200
+    radius: {min: 0.49, max: 0.51}
+    bottom_layer: {n_particles: 14, radius: {min: 0.7, max: 0.8}}
+  polydisperse_flat_hard:
+    # ten times harder grains: does the slow change of <w^2> with height come from deformation?
+    realizations: 200
+    deformation: 1.0e-4
+
 study: [polydisperse_flat, weakpoly_flat, weakpoly_curved]
+experiments:
+  boundaries: [weakpoly_flat, weakpoly_curved, weakpoly_cusps, weakpoly_largebottom]
+  hardness: [polydisperse_flat, polydisperse_flat_hard]
 protocol_comparison: [polydisperse_flat, polydisperse_flat_long, polydisperse_flat_dynamics]
 
 figures:

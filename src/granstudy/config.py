@@ -76,9 +76,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
         extra = sorted(set(error.instance) - set(allowed)) if isinstance(error.instance, dict) else []
         hint = f"; allowed keys: {', '.join(allowed)}" if allowed else ""
         return f"{where}: unknown key(s) {', '.join(map(repr, extra))}{hint}"
-    if error.validator == "propertyNames":
+    if "propertyNames" in error.schema_path:  # the failing keyword is the pattern inside
         return (f"{where}: scenario name {error.instance!r} is not a safe file-name component "
-                "(letters, digits, '_' and '-', starting with a letter or digit)")
+                "(letters, digits, '_' and '-', starting with a letter or digit, at most 64)")
     return f"{where}: {error.message}"
 
 
@@ -93,6 +93,11 @@ def validate(config: dict[str, Any]) -> None:
         for name in config.get(key, []):
             if name not in names:
                 raise ConfigError(f"{key}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}")
+    for key, group in config.get("experiments", {}).items():
+        for name in group:
+            if name not in names:
+                raise ConfigError(f"experiments.{key}: unknown scenario {name!r}; defined: "
+                                  f"{', '.join(sorted(names))}")
     for fig, name in config.get("figures", {}).items():
         if name not in names:
             raise ConfigError(f"figures.{fig}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}")

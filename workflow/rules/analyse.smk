@@ -56,13 +56,15 @@ rule example:
 
 rule rho_nc_table:
     input:
-        get_stats(STUDY),
+        lambda wildcards: get_stats(TABLES[wildcards.table]),
     output:
-        "results/tables/rho_nc.md",
+        "results/tables/{table}.md",
     params:
-        names=STUDY,
+        names=lambda wildcards: TABLES[wildcards.table],
+    wildcard_constraints:
+        table="|".join(TABLES),
     log:
-        "results/logs/tables/rho_nc.log",
+        "results/logs/tables/{table}.log",
     localrule: True
     conda:
         ENV

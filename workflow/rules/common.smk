@@ -19,6 +19,30 @@ GRANSTUDY = f"{sys.executable} -m granstudy"
 ENV = "../envs/granstudy.yaml"
 STUDY = config.get("study", list(config["scenarios"]))
 FIGURES = config.get("figures", {})
+EXPERIMENTS = config.get("experiments", {})
+
+
+def _figure_scenarios():
+    """Figure name -> the scenarios it shows, for the figures the config can make."""
+    figures = {}
+    if "polydisperse" in FIGURES:
+        figures.update({f: [FIGURES["polydisperse"]] for f in ("fig1", "fig2", "fig3")})
+    if {"weakpoly_flat", "weakpoly_curved"} <= set(FIGURES):
+        figures["fig4"] = [FIGURES["weakpoly_flat"], FIGURES["weakpoly_curved"]]
+    if EXPERIMENTS.get("boundaries"):
+        figures["fig5"] = EXPERIMENTS["boundaries"]
+    if EXPERIMENTS.get("hardness"):
+        figures["fig6"] = EXPERIMENTS["hardness"]
+    return figures
+
+
+FIGURE_SCENARIOS = _figure_scenarios()
+STUDY_FIGURES = [f for f in FIGURE_SCENARIOS if f in ("fig1", "fig2", "fig3", "fig4")]
+EXPERIMENT_FIGURES = [f for f in FIGURE_SCENARIOS if f in ("fig5", "fig6")]
+#: rho_nc tables: name -> scenarios
+TABLES = {"rho_nc": STUDY}
+if EXPERIMENTS:
+    TABLES["rho_nc_experiments"] = list(dict.fromkeys(sum(EXPERIMENTS.values(), [])))
 BATCH_SIZE = config.get("workflow", {}).get("batch_size", 1)
 
 
@@ -52,15 +76,29 @@ def get_stats(names):
     return [f"results/{name}/stats.nc" for name in names]
 
 
-def get_figure_targets():
-    targets = []
-    if {"polydisperse"} <= set(FIGURES):
-        targets += [f"results/figures/fig{i}.{ext}" for i in (1, 2, 3) for ext in ("pdf", "png")]
-    if {"weakpoly_flat", "weakpoly_curved"} <= set(FIGURES):
-        targets += [f"results/figures/fig4.{ext}" for ext in ("pdf", "png")]
-    return targets
+def figure_files(figures):
+    return [f"results/figures/{fig}.{ext}" for fig in figures for ext in ("pdf", "png")]
 
 
 def get_final_targets():
     """What `snakemake` with no target makes: every figure and the rho_nc table of the study."""
-    return get_figure_targets() + ["results/tables/rho_nc.md"] + get_stats(STUDY)
+    return figure_files(STUDY_FIGURES) + ["results/tables/rho_nc.md"] + get_stats(STUDY)
+
+
+def get_experiment_targets():
+    """What `snakemake experiments` makes: the boundary and hardness figures and their table."""
+    tables = ["results/tables/rho_nc_experiments.md"] if EXPERIMENTS else []
+    return figure_files(EXPERIMENT_FIGURES) + tables
+
+
+def figure_inputs(fig):
+    """stats.nc and example.nc of the scenarios a figure shows."""
+
+    def inputs(wildcards):
+        names = FIGURE_SCENARIOS[fig]
+        return {
+            "stats": get_stats(names),
+            "example": [f"results/{n}/example.nc" for n in names],
+        }
+
+    return inputs

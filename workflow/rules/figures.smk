@@ -1,31 +1,13 @@
 # Stage 3: every figure of the study, from analysis outputs only.
 
 
-def figure_inputs(role_names):
-    """stats.nc and example.nc of the scenarios that play the given figure roles."""
-
-    def inputs(wildcards):
-        names = [FIGURES[role] for role in role_names]
-        return {
-            "stats": [f"results/{n}/stats.nc" for n in names],
-            "example": [f"results/{n}/example.nc" for n in names],
-        }
-
-    return inputs
-
-
-for _fig, _roles in [
-    ("fig1", ["polydisperse"]),
-    ("fig2", ["polydisperse"]),
-    ("fig3", ["polydisperse"]),
-    ("fig4", ["weakpoly_flat", "weakpoly_curved"]),
-]:
+for _fig in FIGURE_SCENARIOS:
 
     rule:
         name:
             _fig
         input:
-            unpack(figure_inputs(_roles)),
+            unpack(figure_inputs(_fig)),
         output:
             pdf=f"results/figures/{_fig}.pdf",
             png=report(
@@ -35,10 +17,16 @@ for _fig, _roles in [
             ),
         params:
             figure=_fig,
-            roles=_roles,
+            scenarios=FIGURE_SCENARIOS[_fig],
         log:
             f"results/logs/figures/{_fig}.log",
         conda:
             ENV
         script:
             "../scripts/figure.py"
+
+
+rule experiments:
+    input:
+        get_experiment_targets(),
+    default_target: False

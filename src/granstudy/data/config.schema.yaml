@@ -40,6 +40,21 @@ properties:
       weakpoly_curved:
         description: Curved-bottom scenario of figure 4.
         type: string
+  experiments:
+    description: The boundary experiments of the study (made by `snakemake experiments`).
+    type: object
+    additionalProperties: false
+    properties:
+      boundaries:
+        description: Scenarios whose bottom-layer P(w) figure 5 sets side by side.
+        type: array
+        items: {type: string}
+        uniqueItems: true
+      hardness:
+        description: Scenarios whose <w^2>(h) figure 6 compares (e.g. two deformations).
+        type: array
+        items: {type: string}
+        uniqueItems: true
   protocol_comparison:
     description: >
       Scenarios compared in the protocol-sensitivity table (the first is the reference
