@@ -41,7 +41,7 @@ GAS_GAP = 0.02
 #: Dynamics-only mode checks the static residual every this many steps.
 CHECK_EVERY = 50
 #: FIRE's largest step is at most this fraction of the fastest vibration period.
-FIRE_STEPS_PER_PERIOD = 5.0
+FIRE_STEPS_PER_PERIOD = 3.0
 #: Give up placing the gas after this many candidates per disk.
 MAX_CANDIDATES_PER_DISK = 2000
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, field
 
 #: Mass of the reference disk (radius 0.5): the mass unit.
@@ -26,6 +27,8 @@ R0 = 0.5
 
 BOTTOM_SHAPES = ("flat", "arcs")
 ARC_SENSES = ("convex", "concave")
+#: A scenario name is a path component of every output: the schema's propertyNames pattern.
+SCENARIO_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 
 
 class ConfigError(ValueError):
@@ -219,7 +222,8 @@ class Protocol:
     dt_max : float
         Upper bound on the adaptive dynamics step.
     fire_dt_max : float
-        Upper bound on the FIRE step (FIRE is unstable above about 5e-3 here).
+        Upper bound on the FIRE step; the step is also kept below a third of the
+        fastest vibration period of the settled pile (velocity Verlet diverges beyond T / pi).
     skin : float
         Verlet-list skin (d).
     gas_packing_fraction : float
@@ -245,7 +249,7 @@ class Protocol:
     steps_per_period: float = 20.0
     steps_per_collision: float = 30.0
     dt_max: float = 2e-3
-    fire_dt_max: float = 4e-3
+    fire_dt_max: float = 1e-2
     skin: float = 0.25
     gas_packing_fraction: float = 0.45
     gas_max_height: float = 1000.0
@@ -305,6 +309,11 @@ class Scenario:
 
     def __post_init__(self) -> None:
         _floatify(self)
+        _require(isinstance(self.name, str), "name",
+                 f"scenario name {self.name!r} must be a string (quote it in YAML)")
+        _require(SCENARIO_NAME.fullmatch(self.name) is not None, "name",
+                 f"scenario name {self.name!r} is not a safe file-name component "
+                 "(letters, digits, '_' and '-', starting with a letter or digit, at most 64)")
         _require(self.n_particles >= 1, "n_particles", f"must be >= 1, got {self.n_particles}")
         _require(self.realizations >= 1, "realizations", f"must be >= 1, got {self.realizations}")
         _require(self.radius_min > 0, "radius.min", f"must be > 0, got {self.radius_min}")

@@ -156,7 +156,7 @@ $defs:
       steps_per_period: {type: number, exclusiveMinimum: 0, default: 20.0, description: "adaptive: steps per fastest vibration period"}
       steps_per_collision: {type: number, exclusiveMinimum: 0, default: 30.0, description: "adaptive: steps per hardest Hertz collision"}
       dt_max: {type: number, exclusiveMinimum: 0, default: 2.0e-3, description: "largest dynamics step"}
-      fire_dt_max: {type: number, exclusiveMinimum: 0, default: 4.0e-3, description: "largest FIRE step"}
+      fire_dt_max: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: "largest FIRE step; also at most a third of the settled pile's fastest vibration period"}
       skin: {type: number, exclusiveMinimum: 0, default: 0.25, description: "Verlet skin (d)"}
       gas_packing_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.45, description: "area fraction of the initial gas"}
       gas_max_height: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "tallest allowed gas region (d)"}

@@ -1,8 +1,12 @@
-"""FIRE energy minimisation (Bitzek et al., PRL 97, 170201 (2006)) for the final quench.
+"""FIRE 2.0 energy minimisation for the final quench.
 
-Undamped forces (the dissipation is irrelevant at rest and slows FIRE down),
-velocity Verlet steps, and the standard parameters N_min = 5, f_inc = 1.1,
-f_dec = 0.5, alpha_start = 0.1, f_alpha = 0.99.  Converged when
+Guénolé et al., Comput. Mater. Sci. 175, 109584 (2020), building on Bitzek et al.,
+PRL 97, 170201 (2006): semi-implicit Euler steps, velocity mixing
+v <- (1 - alpha) v + alpha |v| F/|F| while the power P = F.v is positive, and on
+P <= 0 a half step back, v = 0, a smaller step and alpha reset; the step only
+grows after ``N_DELAY`` positive steps, and the first ``N_DELAY`` steps never
+shrink it.  Parameters as in LAMMPS's ``min_style fire``.  Undamped forces (the
+dissipation is irrelevant at rest and slows FIRE down).  Converged when
 max_i |F_i| / (m_i g) <= force_tol.
 """
 
@@ -13,11 +17,13 @@ from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP
 from .forces import compute_forces
 from .neighbours import build_pairs, wrap_x
 
-N_MIN = 5
+N_DELAY = 20
 F_INC = 1.1
 F_DEC = 0.5
 ALPHA_START = 0.1
 F_ALPHA = 0.99
+#: Smallest step, as a fraction of the starting step.
+DT_MIN_FRACTION = 0.02
 
 
 @jit
@@ -60,9 +66,10 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
                    n_pairs, arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top,
                    skin, force, stiff)
     dt = dt_start
+    dt_min = DT_MIN_FRACTION * dt_start
     alpha = ALPHA_START
     n_positive = 0
-    residual, power, v2, f2 = _measure(force, vel, mass, g)
+    residual, power = _measure(force, vel, mass, g)
     for step in range(max_steps + 1):
         if not np.isfinite(residual):
             return NOT_FINITE, step, residual
@@ -70,28 +77,39 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             return DONE, step, residual
         if step == max_steps:
             break
-        # FIRE: steer the velocity towards the force while the power is positive,
-        # stop and shrink the step when it turns negative
-        keep = 1.0
-        mix = 0.0
         if power > 0.0:
-            keep = 1.0 - alpha
-            mix = alpha * np.sqrt(v2 / f2) if f2 > 0.0 else 0.0
-            if n_positive > N_MIN:
+            n_positive += 1
+            if n_positive > N_DELAY:
                 dt = min(dt * F_INC, dt_max)
                 alpha *= F_ALPHA
-            n_positive += 1
         else:
-            keep = 0.0
             n_positive = 0
-            dt *= F_DEC
-            alpha = ALPHA_START
-        # velocity Verlet: mixing, first half kick and drift in one pass
+            if step >= N_DELAY:
+                dt = max(dt * F_DEC, dt_min)
+                alpha = ALPHA_START
+            # half a step back: the minimum was passed
+            for i in range(n):
+                pos[i, 0] -= 0.5 * dt * vel[i, 0]
+                pos[i, 1] -= 0.5 * dt * vel[i, 1]
+            vel[:, :] = 0.0
+        # semi-implicit Euler with the mixing applied to the new velocity
+        v2 = 0.0
+        f2 = 0.0
+        for i in range(n):
+            h = dt / mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
+            v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
+            f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
+        keep = 1.0
+        mix = 0.0
+        if power > 0.0 and f2 > 0.0:
+            keep = 1.0 - alpha
+            mix = alpha * np.sqrt(v2 / f2)
         disp = 0.0
         for i in range(n):
-            h = 0.5 * dt / mass[i]
-            vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0] + h * force[i, 0]
-            vel[i, 1] = keep * vel[i, 1] + mix * force[i, 1] + h * force[i, 1]
+            vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0]
+            vel[i, 1] = keep * vel[i, 1] + mix * force[i, 1]
             pos[i, 0] += dt * vel[i, 0]
             pos[i, 1] += dt * vel[i, 1]
             dx = pos[i, 0] - ref[i, 0]
@@ -107,25 +125,17 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
                                    arc_half, arc_sense, bottom_top, skin, force, stiff)
         if max_ov > overlap_limit:
             return OVERLAP_BLOWUP, step, max_ov
-        for i in range(n):
-            h = 0.5 * dt / mass[i]
-            vel[i, 0] += h * force[i, 0]
-            vel[i, 1] += h * force[i, 1]
-        residual, power, v2, f2 = _measure(force, vel, mass, g)
+        residual, power = _measure(force, vel, mass, g)
     return OUT_OF_BUDGET, max_steps, residual
 
 
 @jit
 def _measure(force, vel, mass, g):
-    """Static residual max |F_i| / (m_i g), power F.v, |v|^2 and |F|^2 of the whole system."""
+    """Static residual max |F_i| / (m_i g) and the power F.v of the whole system."""
     residual = 0.0
     power = 0.0
-    v2 = 0.0
-    f2 = 0.0
     for i in range(mass.shape[0]):
         fi2 = force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
         residual = max(residual, np.sqrt(fi2) / (mass[i] * g))
         power += force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1]
-        v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
-        f2 += fi2
-    return residual, power, v2, f2
+    return residual, power

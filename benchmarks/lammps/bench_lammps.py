@@ -1,0 +1,131 @@
+"""granstudy against LAMMPS on the same work, same machine, same run, one core each.
+
+Installs the Debian package ``lammps`` if ``lmp`` is missing (needs root), exports a
+granstudy initial state (radii, masses, positions, velocities) and runs, alternating
+the two engines:
+
+1. particle-steps per second over a fixed run of damped dynamics on the same settled
+   packing (fixed step, no rebuild-heavy gas phase);
+2. time to a static packing under the same protocol: damped dynamics from the same
+   gas until the kinetic energy per particle is below the threshold, then FIRE to
+   the same force tolerance (LAMMPS: fixed step ``--lammps-dt``, its own FIRE with
+   the damping switched off; granstudy: its adaptive step and FIRE).
+
+    python benchmarks/lammps/bench_lammps.py [--repeats 3] [--fixed-steps 20000]
+
+Prints the medians and the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from granstudy import config as gconfig  # noqa: E402
+from granstudy import lammps  # noqa: E402
+from granstudy.engine import dynamics as dyn  # noqa: E402
+from granstudy.packing import bottom_arrays, initial_state, make_packing  # noqa: E402
+from granstudy.params import G  # noqa: E402
+
+
+def ensure_lammps() -> None:
+    if lammps.lmp_executable() is None:
+        print("installing the Debian package lammps ...", flush=True)
+        subprocess.run(["apt-get", "install", "-y", "-qq", "lammps"], check=True)
+
+
+def granstudy_fixed_run(packing, scenario, dt: float, steps: int) -> float:
+    """Seconds for ``steps`` damped steps at fixed ``dt`` from the settled packing."""
+    pos, vel = packing.pos.copy(), np.zeros_like(packing.pos)
+    arcs = bottom_arrays(packing.profile)
+    p = scenario.protocol
+    tic = time.perf_counter()
+    status, _, done, *_ = dyn.run_dynamics(
+        pos, vel, packing.radius, packing.mass, scenario.width, G, scenario.material.stiffness,
+        scenario.material.damping, *arcs, packing.profile.max_height, -1.0, p.skin, dt, dt,
+        p.steps_per_period, p.steps_per_collision, 0.0, steps * dt * (1 - 1e-12), 0.0, 0.0, 50,
+        1.0, steps)
+    wall = time.perf_counter() - tic
+    assert done == steps, (status, done)
+    return wall
+
+
+def lammps_run(workdir: Path, script: str) -> tuple[float, str]:
+    tic = time.perf_counter()
+    log = lammps.run(script, workdir)
+    return time.perf_counter() - tic, log
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", default="config/config.yaml")
+    parser.add_argument("--scenario", default="polydisperse_flat")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--fixed-steps", type=int, default=20000)
+    parser.add_argument("--lammps-dt", type=float, default=5e-4,
+                        help="LAMMPS's fixed step for the protocol (granstudy adapts its own)")
+    args = parser.parse_args()
+    ensure_lammps()
+    scenario = gconfig.scenario(gconfig.load(args.config), args.scenario)
+    k, gamma, p = scenario.material.stiffness, scenario.material.damping, scenario.protocol
+    n = scenario.n_particles
+    make_packing(scenario, 10_000)  # JIT cache
+    settled = make_packing(scenario, 0)
+    dt_fixed = args.lammps_dt
+
+    tmp = Path(tempfile.mkdtemp(prefix="granstudy-lammps-"))
+    lammps.write_data(tmp / "settled.data", settled.pos, np.zeros_like(settled.pos),
+                      settled.radius, scenario.width, 200.0)
+    speed = {"granstudy": [], "lammps": []}
+    static = {"granstudy": [], "lammps": []}
+    lammps_log = ""
+    for rep in range(args.repeats):
+        speed["granstudy"].append(n * args.fixed_steps /
+                                  granstudy_fixed_run(settled, scenario, dt_fixed, args.fixed_steps))
+        wall, _ = lammps_run(tmp, lammps.fixed_run_input("settled.data", k, gamma, dt_fixed,
+                                                         args.fixed_steps, p.skin))
+        speed["lammps"].append(n * args.fixed_steps / wall)
+
+        seed = rep
+        gas = initial_state(scenario, seed)
+        lammps.write_data(tmp / "gas.data", gas.pos, gas.vel, gas.radius, scenario.width,
+                          float(gas.pos[:, 1].max() + 50))
+        tic = time.perf_counter()
+        ours = make_packing(scenario, seed)
+        static["granstudy"].append(time.perf_counter() - tic)
+        script = lammps.protocol_input("gas.data", lammps.ProtocolScript(
+            k, gamma, dt_fixed, p.settle_min_time, p.settle_kinetic_energy, p.settle_max_time,
+            p.force_tol, p.max_quench_steps, p.skin), float(gas.mass.min()))
+        wall, lammps_log = lammps_run(tmp, script)
+        static["lammps"].append(wall)
+        print(f"repeat {rep}: particle-steps/s granstudy {speed['granstudy'][-1]:.3g}, LAMMPS "
+              f"{speed['lammps'][-1]:.3g}; static packing granstudy {static['granstudy'][-1]:.2f} s "
+              f"({ours.log.settle_steps} + {ours.log.quench_steps} steps), LAMMPS {wall:.2f} s",
+              flush=True)
+    shutil.rmtree(tmp, ignore_errors=True)
+    med = statistics.median
+    print()
+    print(f"{args.scenario}, N = {n}, one core each, medians of {args.repeats} alternating runs")
+    print(f"particle-steps per second (fixed run, dt = {dt_fixed:g}, settled packing):")
+    print(f"  granstudy {med(speed['granstudy']):.3g}   LAMMPS {med(speed['lammps']):.3g}   "
+          f"ratio {med(speed['granstudy']) / med(speed['lammps']):.1f}x")
+    print("time to a static packing (same gas, same protocol, residual <= force_tol):")
+    print(f"  granstudy {med(static['granstudy']):.2f} s   LAMMPS {med(static['lammps']):.2f} s   "
+          f"ratio {med(static['lammps']) / med(static['granstudy']):.1f}x")
+    tail = [line for line in lammps_log.splitlines() if "Stopping criterion" in line
+            or "Iterations, force evaluations" in line or "Force two-norm" in line]
+    print("LAMMPS minimiser (last run): " + "; ".join(s.strip() for s in tail))
+
+
+if __name__ == "__main__":
+    main()
