@@ -100,7 +100,7 @@ def problems(ds: xr.Dataset) -> list[str]:
         have = bottom_listed.pop(int(p), [])
         if len(want) != len(have):
             found.append(f"particle {p}: {len(want)} bottom contact(s) expected, {len(have)} listed")
-            break
+            continue  # (a break would leave the rest unvisited, reported below as not touching)
         for (arc, delta, nx, nz), c in zip(want, sorted(have, key=lambda c: ds["arc"].values[c])):
             reff = profile.effective_radius(r[p], np.array(arc))
             fn = k * np.sqrt(reff) * delta**1.5
