@@ -1,0 +1,26 @@
+"""The figures of the study (STUDY.md section 5), from analysis outputs only.
+
+One module per figure, each with one entry point::
+
+    make(stats: list[xarray.Dataset], examples: list[xarray.Dataset], pdf: str, png: str)
+
+``stats`` are ``results/{scenario}/stats.nc`` (:func:`granstudy.analysis.compute_stats`),
+``examples`` the matching ``results/{scenario}/example.nc``
+(:func:`granstudy.analysis.annotate_packing` of one packing).  Figures 1 to 3 take
+one scenario, figure 4 two (weakpoly_flat, weakpoly_curved, in that order).  The
+workflow calls them from ``workflow/scripts/figure.py``, one rule and one caption
+(``workflow/report/figN.rst``) per figure.
+
+- :mod:`.style`    the shared seaborn style, deterministic saving, sparse-data helpers
+- :mod:`.network`  a packing with its force network, periodic in x, bottom true to scale
+- :mod:`.fig1`     force network, definition of the weight, P(w) by height, <w^2>(h)
+- :mod:`.fig2`     layer-to-layer and intralayer forces, n_c; P(w) = sum rho_nc P_nc(w)
+- :mod:`.fig3`     P(f), P(f_z) and its prediction, (f, phi) scatter
+- :mod:`.fig4`     flat and curved bottoms; P(w) on the flat, convex and concave bottom
+
+The figure modules import neither the solver (:mod:`granstudy.packing`,
+:mod:`granstudy.engine`) nor the I/O or analysis layers: they draw what the
+analysis wrote, never recompute it.  Importing them changes no global
+matplotlib state (the style is applied inside each ``make``); every figure is
+drawn on the ``agg`` canvas and nothing is shown.
+"""
