@@ -75,9 +75,21 @@ def test_report_shows_every_figure(study):
 
 def test_changing_a_figure_input_never_reruns_a_simulation(study):
     stats = study / "results" / "polydisperse_flat" / "stats.nc"
-    os.utime(stats)  # as if the analysis had been redone
+    changed = xr.load_dataset(stats)
+    changed.attrs["history"] = "edited by the test"  # new content, as if the analysis changed
+    changed.to_netcdf(stats)
     jobs = planned_jobs(study)
-    assert jobs, "the figures downstream of stats.nc must be redone"
+    assert {"fig1", "fig2", "fig3"} <= set(jobs), jobs
+    assert not any(rule.startswith(("simulate", "merge", "analyse")) for rule in jobs), jobs
+
+
+def test_changing_the_analysis_never_reruns_a_simulation(study, tmp_path):
+    config = yaml.safe_load(TINY.read_text())
+    config["analysis"]["bins"] = 30
+    other = tmp_path / "bins.yaml"
+    other.write_text(yaml.safe_dump(config))
+    jobs = planned_jobs(study, config=other)
+    assert jobs.get("analyse") == len(config["study"]), jobs
     assert not any(rule.startswith(("simulate", "merge")) for rule in jobs), jobs
 
 
@@ -87,16 +99,23 @@ def test_adding_seeds_runs_only_the_new_packings(study, tmp_path):
     more = tmp_path / "more.yaml"
     more.write_text(yaml.safe_dump(config))
     packings = study / "results" / "polydisperse_flat" / "packings"
-    before = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in packings.glob("*.nc")}
+    before = {p.name: p.read_bytes() for p in packings.glob("*.nc")}
     jobs = planned_jobs(study, config=more)
     simulate_jobs = {rule for rule in jobs if rule.startswith("simulate")}
     assert simulate_jobs and all(r.startswith("simulate_polydisperse_flat") for r in simulate_jobs)
     proc = snakemake(study, config=more)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    after = {p.name: (p.stat().st_mtime_ns, p.read_bytes()) for p in packings.glob("*.nc")}
+    after = {p.name: p.read_bytes() for p in packings.glob("*.nc")}
     assert len(after) == len(before) + 2
-    for name, (mtime, data) in before.items():
-        assert after[name] == (mtime, data), f"{name} was recomputed"
+    assert all(after[name] == data for name, data in before.items())
+    # a batch that gained seeds keeps the packings it had (snakemake only touches them)
+    logs = "".join(p.read_text() for p in
+                   (study / "results" / "logs" / "simulate" / "polydisperse_flat").glob("*.log"))
+    made = {line.split()[2].rstrip(":") for line in logs.splitlines() if " s; settle " in line}
+    kept = {line.split()[2].rstrip(":") for line in logs.splitlines() if "kept the existing" in line}
+    n_old = config["scenarios"]["polydisperse_flat"]["realizations"] - 2
+    assert kept and all(int(seed) < n_old for seed in kept)
+    assert {str(s) for s in range(n_old, n_old + 2)} <= made
 
 
 @pytest.mark.parametrize("configfile", ["config/config.yaml", "config/quick.yaml"])

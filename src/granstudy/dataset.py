@@ -34,14 +34,8 @@ class DatasetError(ValueError):
 
 
 def scenario_json(scenario: Scenario) -> str:
-    """The parameters that define a packing, as canonical JSON (stamped into every file).
-
-    ``realizations`` is left out: it says how many packings a study makes, not how
-    one is made, so adding realizations leaves existing packings valid.
-    """
-    fields = dataclasses.asdict(scenario)
-    fields.pop("realizations")
-    return json.dumps(fields, sort_keys=True)
+    """The parameters that define a packing (stamped into every file): see Scenario.physics_json."""
+    return scenario.physics_json()
 
 
 def packing_to_dataset(packing: Packing) -> xr.Dataset:

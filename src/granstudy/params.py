@@ -14,6 +14,7 @@ radius large enough for its span) is checked here.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 from dataclasses import dataclass, field
@@ -354,3 +355,13 @@ class Scenario:
         if self.bottom_layer is None:
             return self.radius_max
         return max(self.radius_max, self.bottom_layer.radius_max)
+
+    def physics_json(self) -> str:
+        """The parameters that define one packing, as canonical JSON.
+
+        ``realizations`` is left out: it says how many packings a study makes, not
+        how one is made, so adding realizations leaves existing packings valid.
+        """
+        fields = dataclasses.asdict(self)
+        fields.pop("realizations")
+        return json.dumps(fields, sort_keys=True)

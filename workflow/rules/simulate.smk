@@ -12,7 +12,7 @@ rule scenario_file:
         "results/{scenario}/scenario.yaml",
     params:
         # the physics of the scenario (realizations excluded): a change reruns its packings
-        entry=lambda wildcards: gconfig.packing_entry(config, wildcards.scenario),
+        physics=lambda wildcards: gconfig.packing_json(config, wildcards.scenario),
     log:
         "results/logs/scenario_file/{scenario}.log",
     localrule: True
@@ -42,7 +42,22 @@ for _scenario in config["scenarios"]:
             benchmark:
                 f"results/benchmarks/simulate/{_scenario}/{_seeds[0]}-{_seeds[-1]}.tsv"
             resources:
+                # Measured (results/benchmarks/simulate, quick and reduced studies, N = 1180):
+                # max_rss 212 MB whatever the batch size or scenario; 500 is a margin of 2.4.
                 mem_mb=500,
+                # Minutes for the cluster's time limit: 3 for start-up, then per packing twice
+                # the slowest measured cost, 1.8e-4 s per disk per unit of simulated time with
+                # the quench (the pile forms in 21-34 units: 35, or settle_min_time if longer,
+                # at most settle_max_time) or 6e-5 s dynamics only (up to max_time), times
+                # sqrt(1e-3 / deformation) for stiffer grains.
+                runtime=3 + int(
+                    len(_seeds) * 2 / 60
+                    * (_sc := gconfig.scenario(config, _scenario)).n_particles
+                    * (1e-3 / _sc.material.deformation) ** 0.5
+                    * (1.8e-4 * min(max(35.0, _sc.protocol.settle_min_time),
+                                    _sc.protocol.settle_max_time)
+                       if _sc.protocol.quench else 6e-5 * _sc.protocol.max_time)
+                ),
             conda:
                 ENV
             shell:
