@@ -54,12 +54,24 @@ def test_every_final_target_is_made(study):
     config = yaml.safe_load(TINY.read_text())
     for target in final_targets(config):
         assert (study / target).stat().st_size > 0, target
-    for name, entry in config["scenarios"].items():
+    for name in config["study"]:
+        entry = config["scenarios"][name]
         packings = sorted((study / "results" / name / "packings").glob("*.nc"))
         assert len(packings) == entry["realizations"]
         merged = xr.load_dataset(study / "results" / name / "contacts.nc")
         assert merged.sizes["realization"] == entry["realizations"]
     assert planned_jobs(study) == {}, "a finished study has nothing left to do"
+
+
+def test_experiments_target_makes_the_boundary_and_hardness_figures(study):
+    proc = snakemake(study, "experiments")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for target in ["results/figures/fig5.pdf", "results/figures/fig5.png",
+                   "results/figures/fig6.pdf", "results/figures/fig6.png",
+                   "results/tables/rho_nc_experiments.md"]:
+        assert (study / target).stat().st_size > 0, target
+    table = (study / "results" / "tables" / "rho_nc_experiments.md").read_text()
+    assert "weakpoly_cusps" in table and "bottom_convex" in table
 
 
 def test_logs_and_benchmarks_are_written(study):

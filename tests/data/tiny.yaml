@@ -16,7 +16,16 @@ scenarios:
     realizations: 2
     radius: {min: 0.49, max: 0.51}
     bottom: {shape: arcs, arc_radius: 8.0}
+  weakpoly_cusps:
+    realizations: 2
+    radius: {min: 0.49, max: 0.51}
+    bottom:
+      shape: arcs
+      arcs: [{radius: 8.0, sense: convex, span: 4.0}, {radius: 8.0, sense: convex, span: 4.0}]
 study: [polydisperse_flat, weakpoly_flat, weakpoly_curved]
+experiments:
+  boundaries: [weakpoly_flat, weakpoly_curved, weakpoly_cusps]
+  hardness: [polydisperse_flat, weakpoly_flat]
 figures:
   polydisperse: polydisperse_flat
   weakpoly_flat: weakpoly_flat
