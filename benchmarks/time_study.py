@@ -46,11 +46,14 @@ def main() -> None:
     parser.add_argument("--update-readme", action="store_true")
     args = parser.parse_args()
     work = Path(args.workdir or tempfile.mkdtemp(prefix=f"granstudy-{args.name}-"))
-    shutil.copytree(REPO / "config", work / "config", dirs_exist_ok=True)
+    if work.resolve() != REPO:
+        shutil.copytree(REPO / "config", work / "config", dirs_exist_ok=True)
     base = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory",
             str(work), "--cores", str(args.cores)]
     if args.configfile:
         base += ["--configfile", args.configfile]
+    if (work / "results").exists() and any((work / "results").glob("*/packings/*.nc")):
+        raise SystemExit(f"{work}/results already holds packings: time a study from scratch")
     tic = time.perf_counter()
     subprocess.run(base, check=True)
     subprocess.run(base + ["--report", "results/report.html"], check=True)
