@@ -27,6 +27,8 @@ PARTICLE_VARS = ("x", "z", "radius", "mass", "h")
 CONTACT_VARS = ("a", "b", "fx", "fz", "overlap")
 PACKING_ATTRS = ("scenario", "seed", "width", "n_particles", "stiffness", "deformation",
                  "damping", "bottom", "max_residual", "granstudy_version")
+#: Beyond the contract: what granstudy itself needs to trust and merge a packing.
+GRANSTUDY_ATTRS = ("force_tol", "scenario_config")
 
 
 class DatasetError(ValueError):
@@ -129,7 +131,7 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
             problems.append(f"variable {name!r} has units {var.attrs.get('units')!r}, expected {units!r}")
         if "long_name" not in var.attrs:
             problems.append(f"variable {name!r} has no long_name")
-    for attr in PACKING_ATTRS:
+    for attr in PACKING_ATTRS + GRANSTUDY_ATTRS:
         if attr not in ds.attrs:
             problems.append(f"missing global attribute {attr!r}")
     if ds.attrs.get("bottom") not in (None, "flat", "arcs"):
@@ -143,7 +145,7 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
     b = ds["b"].values
     if a.size and (a.min() < 0 or a.max() >= n or b.min() < -1 or b.max() >= n):
         problems.append("contact indices a, b out of range")
-    tol = float(ds.attrs.get("force_tol", np.inf))
+    tol = float(ds.attrs["force_tol"])
     if not float(ds.attrs["max_residual"]) <= tol:
         problems.append(f"unconverged packing: max_residual = {ds.attrs['max_residual']:.3g} "
                         f"exceeds force_tol = {tol:.3g}")
