@@ -19,3 +19,7 @@ rule all:
     input:
         get_final_targets(),
     default_target: True
+
+
+onerror:
+    report_failed_seeds()

@@ -57,7 +57,8 @@ def _simulate(args: argparse.Namespace) -> int:
               f"({log.wall_quench:.2f} s); residual {packing.max_residual:.2e}; "
               f"{len(packing.contacts.a)} contacts -> {out}", flush=True)
     if failed:
-        print(f"granstudy simulate: failed seeds: {' '.join(map(str, failed))}", file=sys.stderr)
+        print(f"granstudy simulate: scenario {scenario.name!r}: failed seeds: "
+              f"{' '.join(map(str, failed))}", file=sys.stderr)
         return 1
     return 0
 

@@ -182,22 +182,46 @@ def initial_state(scenario: Scenario, seed: int) -> State:
     return State(pos, vel, radius, mass)
 
 
+def _step_advice(scenario: Scenario, phase: str) -> str:
+    """What to lower for a smaller step in ``phase`` (the knobs that set the step there)."""
+    proto = scenario.protocol
+    if phase == "quench":
+        return "lower protocol.fire_dt_max (the largest FIRE step)"
+    if proto.time_step is not None:
+        return (f"lower protocol.time_step (now {proto.time_step:g}), or set it to null for the "
+                "adaptive step")
+    return ("lower protocol.dt_max or raise protocol.steps_per_period / "
+            "protocol.steps_per_collision")
+
+
 def _raise_for(status: int, phase: str, value: float, t: float, steps: int,
                scenario: Scenario, seed: int) -> None:
     where = f"scenario {scenario.name!r}, seed {seed}, {phase} at t = {t:.4g} after {steps} steps"
+    step = _step_advice(scenario, phase)
+    proto = scenario.protocol
     if status == dyn.NOT_FINITE:
-        raise PackingError(f"{where}: positions or velocities became non-finite (NaN/inf): the "
-                           "time step is too large for the stiffness; lower protocol.dt_max / "
-                           "protocol.time_step or raise protocol.steps_per_period")
+        gas = "" if phase == "quench" else (
+            f", or lower protocol.gas_speed (now {proto.gas_speed:g}) if the gas starts too fast")
+        raise PackingError(f"{where}: positions or velocities became non-finite (NaN/inf), a "
+                           f"blow-up: the time step is too large for the stiffness; {step}{gas}")
     if status == dyn.OVERLAP_BLOWUP:
-        raise PackingError(f"{where}: an overlap reached {value:.4g} d, beyond "
-                           "protocol.max_overlap_fraction of the smallest radius: the time step "
-                           "is too large for the stiffness (lower protocol.dt_max / "
-                           "protocol.time_step) or the grains are too soft (lower deformation)")
+        layer = scenario.bottom_layer
+        smallest = scenario.radius_min if layer is None else min(scenario.radius_min,
+                                                                 layer.radius_min)
+        if value > 2 * smallest:
+            raise PackingError(
+                f"{where}: an overlap reached {value:.4g} d, more than a diameter: a particle "
+                "jumped into another or through the bottom within one step, the time step is "
+                f"far too large for the stiffness; {step}")
+        raise PackingError(
+            f"{where}: an overlap reached {value:.4g} d, beyond protocol.max_overlap_fraction "
+            f"= {proto.max_overlap_fraction:g} of the smallest radius. Either the time step is "
+            f"too large for the stiffness: {step}; or the grains are too soft for the load: "
+            f"lower deformation (now {scenario.material.deformation:g}) or raise "
+            "protocol.max_overlap_fraction")
     if status == dyn.ESCAPED:
-        raise PackingError(f"{where}: a particle fell through the bottom (z = {value:.4g}): the "
-                           "time step is too large for the impacts; lower protocol.dt_max or "
-                           "raise protocol.steps_per_collision")
+        raise PackingError(f"{where}: a particle fell through the bottom (its centre reached "
+                           f"z = {value:.4g}): the time step is too large for the impacts; {step}")
 
 
 def make_packing(scenario: Scenario, seed: int) -> Packing:

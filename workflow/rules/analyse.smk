@@ -48,6 +48,7 @@ rule example:
         "results/{scenario}/example.nc",
     log:
         "results/logs/example/{scenario}.log",
+    localrule: True
     conda:
         ENV
     script:

@@ -7,15 +7,30 @@ from snakemake.utils import validate
 
 import granstudy.config as gconfig
 
-# 1. duplicate keys (YAML loaders silently keep the last one), 2. the JSON schema,
-# 3. the physics of every scenario: all before any job starts.
-for _path in list(workflow.configfiles) + list(workflow.overwrite_configfiles or []):
+# 1. duplicate keys (YAML loaders silently keep the last one), in every file that went
+# into `config`: the workflow's configfile and each --configfile (workflow.configfiles
+# holds both, the command line's first); 2. the JSON schema and 3. the physics of every
+# scenario, with messages that name the field and what is allowed (granstudy.config),
+# then snakemake's own schema check.  All before any job starts.
+for _path in dict.fromkeys(map(str, workflow.configfiles)):
     gconfig.load_yaml(_path)
-validate(config, "../schemas/config.schema.yaml", set_default=False)
 gconfig.validate(config)
+validate(config, "../schemas/config.schema.yaml", set_default=False)
+
+
+def _python():
+    """The interpreter running snakemake, named the same however snakemake was started.
+
+    `snakemake`, `python -m snakemake` and `python3 -m snakemake` see different
+    sys.executable paths in one environment; the command is a param of the simulate
+    jobs, so a different spelling would rerun them all.
+    """
+    python = Path(sys.prefix, "bin", "python")
+    return str(python) if python.exists() else sys.executable
+
 
 #: The interpreter running snakemake runs the jobs too (a venv need not be activated).
-GRANSTUDY = f"{sys.executable} -m granstudy"
+GRANSTUDY = f"{_python()} -m granstudy"
 ENV = "../envs/granstudy.yaml"
 STUDY = config.get("study", list(config["scenarios"]))
 FIGURES = config.get("figures", {})
@@ -102,3 +117,30 @@ def figure_inputs(fig):
         }
 
     return inputs
+
+
+def report_failed_seeds():
+    """Print, per scenario, the seeds whose packing failed (for `onerror`).
+
+    Reads the "failed seeds:" lines `granstudy simulate` writes into the simulate logs;
+    a seed whose packing exists by now (a log of an earlier, fixed run) is left out.
+    """
+    failed = {}
+    for log in sorted(Path("results/logs/simulate").glob("*/*.log")):
+        scenario = log.parent.name
+        if scenario not in config["scenarios"]:
+            continue
+        for line in log.read_text(errors="replace").splitlines():
+            if "failed seeds:" in line:
+                seeds = [int(s) for s in line.rsplit("failed seeds:", 1)[1].split() if s.isdigit()]
+                missing = [s for s in seeds if not Path(packing_path(scenario, s)).exists()]
+                if missing:
+                    failed.setdefault(scenario, ([], []))
+                    failed[scenario][0].extend(missing)
+                    failed[scenario][1].append(str(log))
+    if failed:
+        lines = ["Failed packings (each log says what happened and what to change):"]
+        for scenario, (seeds, logs) in failed.items():
+            seeds = " ".join(map(str, sorted(seeds)))
+            lines.append(f"  {scenario}: seeds {seeds} ({', '.join(logs)})")
+        print("\n".join(lines), file=sys.stderr)

@@ -20,6 +20,7 @@ for _fig in FIGURE_SCENARIOS:
             scenarios=FIGURE_SCENARIOS[_fig],
         log:
             f"results/logs/figures/{_fig}.log",
+        localrule: True
         conda:
             ENV
         script:

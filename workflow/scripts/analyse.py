@@ -2,15 +2,15 @@
 
 import sys
 
-import xarray as xr
-
 from granstudy.analysis import AnalysisParams, compute_stats
+from granstudy.analysis.merge import open_merged
 from granstudy.dataset import write_netcdf
 
-with open(snakemake.log[0], "w") as log:
-    sys.stderr = log
-    params = AnalysisParams.from_config({"analysis": snakemake.params.analysis})
-    with xr.open_dataset(snakemake.input[0]) as merged:
-        stats = compute_stats(merged.load(), params)
-    write_netcdf(stats, snakemake.output[0])
-    print(f"wrote {snakemake.output[0]} with {params}", file=log)
+# The log stays open to the end, so that the traceback of a failure (a DatasetError
+# naming the file and the problem) lands in it: a `with` block would close it first.
+sys.stderr = log = open(snakemake.log[0], "w")
+params = AnalysisParams.from_config({"analysis": snakemake.params.analysis})
+# contacts.nc is checked against the merged layout: a truncated or foreign file is refused
+stats = compute_stats(open_merged(snakemake.input[0]), params)
+write_netcdf(stats, snakemake.output[0])
+print(f"wrote {snakemake.output[0]} with {params}", file=log)

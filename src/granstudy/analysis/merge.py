@@ -27,6 +27,9 @@ file (or the packing's position in the list) and the problem.
 
 ``granstudy_version``: if the packings were made by different versions, the
 merged attribute lists the distinct versions, comma-separated.
+
+:func:`open_merged` reads a merged file back and checks it against this layout
+(:func:`merged_problems`): what the analysis reads of ``contacts.nc`` must be there.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ import numpy as np
 import xarray as xr
 
 from ..dataset import PARTICLE_VARS, DatasetError, contract_problems, open_packing
-from ..metadata import annotate
+from ..metadata import VARIABLES, annotate
 
 #: Global attributes carried over from the packings (where present).
 SHARED_ATTRS = ("Conventions", "units_convention", "scenario", "width", "n_particles",
@@ -53,6 +56,14 @@ IGNORED_CONFIG_KEYS = ("realizations",)
 CONTACT_FLOATS = ("fx", "fz", "overlap")
 #: Bottom-profile variables (dimension ``bottom_arc``).
 ARC_VARS = ("arc_x0", "arc_x1", "arc_curvature_radius", "arc_sense")
+#: The variables of a merged file, by dimension (the arcs profile aside).
+MERGED_VARS = {
+    "particle": PARTICLE_VARS + ("realization",),
+    "contact": ("a", "b") + CONTACT_FLOATS + ("arc", "contact_realization"),
+    "realization": ("seed", "max_residual"),
+}
+#: Global attributes every merged file has.
+MERGED_ATTRS = ("scenario", "bottom", "force_tol", "n_realizations")
 
 
 @dataclass(frozen=True)
@@ -218,4 +229,78 @@ def merge_files(paths: Iterable[str | os.PathLike]) -> xr.Dataset:
     return _combine(pieces)
 
 
-__all__ = ["merge_files", "merge_packings"]
+def merged_problems(ds: xr.Dataset) -> list[str]:
+    """What in ``ds`` breaks the layout of a merged file (see the module doc); empty if nothing."""
+    problems = []
+    dims = [d for d in MERGED_VARS if d not in ds.sizes]
+    if dims:
+        problems.append(f"missing dimension(s) {', '.join(map(repr, dims))}")
+    missing = [v for names in MERGED_VARS.values() for v in names if v not in ds.variables]
+    if missing:
+        problems.append(f"missing variable(s) {', '.join(map(repr, missing))}")
+    for dim, names in MERGED_VARS.items():
+        for name in names:
+            if name not in ds.variables:
+                continue
+            var = ds[name]
+            if var.dims != (dim,):
+                problems.append(f"variable {name!r} has dimensions {var.dims}, expected ({dim!r},)")
+            units = VARIABLES[name][0]
+            if var.attrs.get("units") != units:
+                problems.append(f"variable {name!r} has units {var.attrs.get('units')!r}, "
+                                f"expected {units!r}")
+    for attr in MERGED_ATTRS:
+        if attr not in ds.attrs:
+            problems.append(f"missing global attribute {attr!r}")
+    if ds.attrs.get("bottom") not in (None, "flat", "arcs"):
+        problems.append(f"attribute bottom = {ds.attrs.get('bottom')!r}, expected 'flat' or 'arcs'")
+    if ds.attrs.get("bottom") == "arcs":
+        problems += [f"missing variable {v!r} (arcs bottom)" for v in ARC_VARS
+                     if v not in ds.variables]
+    if problems:
+        return problems
+    n, r = ds.sizes["particle"], ds.sizes["realization"]
+    if int(ds.attrs["n_realizations"]) != r:
+        problems.append(f"attribute n_realizations = {ds.attrs['n_realizations']} but {r} "
+                        "realizations stored")
+    a, b = ds["a"].values, ds["b"].values
+    if a.size and (a.min() < 0 or a.max() >= n or b.min() < -1 or b.max() >= n):
+        problems.append("contact indices a, b out of range")
+    for name in ("realization", "contact_realization"):
+        index = ds[name].values
+        if index.size and (index.min() < 0 or index.max() >= r):
+            problems.append(f"{name} indices outside 0 .. {r - 1}")
+    tol = float(ds.attrs["force_tol"])
+    residual = ds["max_residual"].values
+    bad = ~(residual <= tol)
+    if bad.any():
+        seeds = " ".join(str(s) for s in ds["seed"].values[bad])
+        problems.append(f"unconverged packings: max_residual up to {np.nanmax(residual):.3g} "
+                        f"exceeds force_tol = {tol:.3g} (seeds {seeds})")
+    return problems
+
+
+def open_merged(path: str | os.PathLike) -> xr.Dataset:
+    """Load a merged file (``contacts.nc``) into memory and check its layout.
+
+    Raises
+    ------
+    DatasetError
+        Naming the file and every problem found (unreadable, truncated, foreign, a
+        missing variable, wrong units, unconverged packings).
+    """
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such file") from None
+    except Exception as err:  # netCDF4 raises OSError/RuntimeError/ValueError variants
+        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
+    problems = merged_problems(ds)
+    if problems:
+        raise DatasetError(f"{path}: not a granstudy merged file (contacts.nc): "
+                           + "; ".join(problems))
+    return ds
+
+
+__all__ = ["merge_files", "merge_packings", "merged_problems", "open_merged"]
