@@ -116,6 +116,19 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike, compress: bool = False
             tmp.unlink()
 
 
+def write_text(text: str, path: str | os.PathLike) -> None:
+    """Write a text file atomically (temporary file beside it, then a rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        tmp.write_text(text)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
 def contract_problems(ds: xr.Dataset) -> list[str]:
     """What in ``ds`` breaks the per-packing contract (empty if nothing)."""
     problems = []

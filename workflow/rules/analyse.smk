@@ -10,6 +10,9 @@ rule merge:
         get_packings,
     output:
         "results/{scenario}/contacts.nc",
+    params:
+        # every packing must come from the scenario's current physics
+        physics=lambda wildcards: gconfig.packing_json(config, wildcards.scenario),
     log:
         "results/logs/merge/{scenario}.log",
     benchmark:

@@ -5,8 +5,8 @@ import sys
 from granstudy.analysis import merge_files
 from granstudy.dataset import write_netcdf
 
-with open(snakemake.log[0], "w") as log:
-    sys.stderr = log
-    merged = merge_files(snakemake.input)
-    write_netcdf(merged, snakemake.output[0], compress=True)
-    print(f"merged {len(snakemake.input)} packings into {snakemake.output[0]}", file=log)
+# The log stays open to the end, so that the traceback of a failure lands in it.
+sys.stderr = log = open(snakemake.log[0], "w")
+merged = merge_files(snakemake.input, expected_config=snakemake.params.physics)
+write_netcdf(merged, snakemake.output[0], compress=True)
+print(f"merged {len(snakemake.input)} packings into {snakemake.output[0]}", file=log)

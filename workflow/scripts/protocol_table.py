@@ -1,14 +1,15 @@
 """Protocol sensitivity: the reference protocol (first scenario) against slower ones."""
 
 import sys
-from pathlib import Path
 
 import xarray as xr
 
 from granstudy.analysis import comparison_table, protocol_comparison
+from granstudy.dataset import write_text
 
-with open(snakemake.log[0], "w") as log:
-    sys.stderr = log
-    names = snakemake.params.names
-    stats = {name: xr.load_dataset(path) for name, path in zip(names, snakemake.input)}
-    Path(snakemake.output[0]).write_text(comparison_table(protocol_comparison(stats, reference=names[0])))
+# The log stays open to the end, so that the traceback of a failure lands in it.
+sys.stderr = log = open(snakemake.log[0], "w")
+names = snakemake.params.names
+stats = {name: xr.load_dataset(path) for name, path in zip(names, snakemake.input)}
+write_text(comparison_table(protocol_comparison(stats, reference=names[0])), snakemake.output[0])
+print(f"wrote {snakemake.output[0]}", file=log)

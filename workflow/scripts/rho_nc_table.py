@@ -1,13 +1,14 @@
-"""The rho_nc table of every scenario of the study, written by the workflow."""
+"""A rho_nc table of the given scenarios, written by the workflow."""
 
 import sys
-from pathlib import Path
 
 import xarray as xr
 
 from granstudy.analysis import rho_nc_table
+from granstudy.dataset import write_text
 
-with open(snakemake.log[0], "w") as log:
-    sys.stderr = log
-    stats = {name: xr.load_dataset(path) for name, path in zip(snakemake.params.names, snakemake.input)}
-    Path(snakemake.output[0]).write_text(rho_nc_table(stats))
+# The log stays open to the end, so that the traceback of a failure lands in it.
+sys.stderr = log = open(snakemake.log[0], "w")
+stats = {name: xr.load_dataset(path) for name, path in zip(snakemake.params.names, snakemake.input)}
+write_text(rho_nc_table(stats), snakemake.output[0])
+print(f"wrote {snakemake.output[0]}", file=log)

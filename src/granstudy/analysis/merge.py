@@ -208,8 +208,12 @@ def merge_packings(datasets: Sequence[xr.Dataset],
     return _combine([_piece(ds, name, checked=False) for ds, name in zip(datasets, names)])
 
 
-def merge_files(paths: Iterable[str | os.PathLike]) -> xr.Dataset:
+def merge_files(paths: Iterable[str | os.PathLike], expected_config: str | None = None) -> xr.Dataset:
     """Read packing files (each checked by :func:`granstudy.dataset.open_packing`) and merge them.
+
+    With ``expected_config`` (a Scenario's ``physics_json()``), every packing must have
+    been made with exactly those parameters: a packing left over from an earlier
+    configuration (e.g. restored after a failed rerun of its batch) is refused.
 
     Files are read one at a time and only their arrays are kept, so memory stays
     near the size of the merged result.
@@ -225,6 +229,11 @@ def merge_files(paths: Iterable[str | os.PathLike]) -> xr.Dataset:
         ds = open_packing(path)
         pieces.append(_piece(ds, str(path), checked=True))
         ds.close()
+        if expected_config is not None and ds.attrs["scenario_config"] != expected_config:
+            raise DatasetError(
+                f"{path}: made with other parameters than the scenario's current ones (its "
+                "scenario_config differs from the configuration): a packing of an earlier "
+                "configuration; delete it and rerun, and its batch remakes it")
         _same_scenario(pieces[0], pieces[-1])  # fail early, before reading the rest
     return _combine(pieces)
 

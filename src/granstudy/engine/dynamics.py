@@ -133,6 +133,8 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             disp = max(disp, dx * dx + dz * dz)
         t += dt
         step += 1
+        if not disp <= width * width:  # NaN, or a jump across the box in one step
+            return NOT_FINITE, t, step, rebuilds, dt, disp, residual
         if disp > half_skin_sq:
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,

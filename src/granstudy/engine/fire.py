@@ -115,6 +115,8 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             dx = pos[i, 0] - ref[i, 0]
             dz = pos[i, 1] - ref[i, 1]
             disp = max(disp, dx * dx + dz * dz)
+        if not disp <= width * width:  # NaN, or a jump across the box in one step
+            return NOT_FINITE, step, disp
         if disp > half_skin_sq:
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
