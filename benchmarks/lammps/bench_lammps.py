@@ -123,8 +123,11 @@ def main() -> None:
     print(f"  granstudy {med(static['granstudy']):.2f} s   LAMMPS {med(static['lammps']):.2f} s   "
           f"ratio {med(static['lammps']) / med(static['granstudy']):.1f}x")
     tail = [line for line in lammps_log.splitlines() if "Stopping criterion" in line
-            or "Iterations, force evaluations" in line or "Force two-norm" in line]
+            or "Iterations, force evaluations" in line or "Force two-norm" in line
+            or line.startswith("granstudy-check")]
     print("LAMMPS minimiser (last run): " + "; ".join(s.strip() for s in tail))
+    print("(LAMMPS 2021's minimiser leaves fix wall/gran out, so its 'static' packing is not "
+          "static under the full forces: see the granstudy-check line; its time is a lower bound)")
 
 
 if __name__ == "__main__":

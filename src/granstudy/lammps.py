@@ -92,6 +92,9 @@ def protocol_input(data: str, p: ProtocolScript, mass_min: float) -> str:
 
     The FIRE tolerance is per-atom force norm (``min_modify norm max``) at
     ``force_tol * m_min g``: at least as strict as granstudy's |F_i| / (m_i g).
+    A ``run 0`` afterwards prints the largest force component with every force
+    included: LAMMPS 2021's minimiser leaves ``fix wall/gran`` out (it has no
+    minimisation hook), so what it minimises is not the packing's full force.
     """
     min_steps = int(math.ceil(p.settle_min_time / p.dt))
     max_steps = max(int(math.ceil(p.settle_max_time / p.dt)) - min_steps, 1)
@@ -111,6 +114,9 @@ unfix wall
 """ + _physics(p.stiffness, 0.0) + f"""min_style fire
 min_modify norm max
 minimize 0.0 {p.force_tol * mass_min!r} {p.max_quench_steps} {10 * p.max_quench_steps}
+variable full_fmax equal fmax
+run 0
+print "granstudy-check: largest force component with wall and gravity ${{full_fmax}}"
 """
 
 
