@@ -3,12 +3,12 @@
 # Outputs land in the same results/ folders as the full study.
 scenarios:
   polydisperse_flat:
-    realizations: 12
+    realizations: 60
   weakpoly_flat:
-    realizations: 6
+    realizations: 24
   weakpoly_curved:
-    realizations: 6
+    realizations: 24
 workflow:
-  batch_size: 6
+  batch_size: 12
 analysis:
   bootstrap_samples: 50
