@@ -13,7 +13,7 @@ import os
 import numpy as np
 import xarray as xr
 
-from .dataset import DatasetError, contract_problems
+from .dataset import contract_problems, load_netcdf
 from .geometry import BottomProfile
 from .params import G, Arc, Bottom
 
@@ -133,11 +133,4 @@ def problems(ds: xr.Dataset) -> list[str]:
 
 def check_file(path: str | os.PathLike) -> list[str]:
     """Problems of the packing file at ``path``; raises DatasetError if it cannot be read."""
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
-    except FileNotFoundError:
-        raise DatasetError(f"{path}: no such file") from None
-    except Exception as err:
-        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
-    return problems(ds)
+    return problems(load_netcdf(path))

@@ -10,8 +10,6 @@ and, for an arcs bottom, the profile on dimension ``bottom_arc``.
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import os
 from pathlib import Path
 
@@ -165,6 +163,18 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
     return problems
 
 
+def load_netcdf(path: str | os.PathLike) -> xr.Dataset:
+    """Read a netCDF file into memory; a missing, unreadable or truncated file is a DatasetError."""
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = ds.load()
+    except FileNotFoundError:
+        raise DatasetError(f"{path}: no such file") from None
+    except Exception as err:  # netCDF4 raises OSError/RuntimeError/ValueError variants
+        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
+    return ds
+
+
 def open_packing(path: str | os.PathLike) -> xr.Dataset:
     """Load a packing file into memory and check it against the contract.
 
@@ -173,13 +183,7 @@ def open_packing(path: str | os.PathLike) -> xr.Dataset:
     DatasetError
         Naming the file and every problem found (unreadable, truncated, foreign, unconverged).
     """
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
-    except FileNotFoundError:
-        raise DatasetError(f"{path}: no such file") from None
-    except Exception as err:  # netCDF4 raises OSError/RuntimeError/ValueError variants
-        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
+    ds = load_netcdf(path)
     problems = contract_problems(ds)
     if problems:
         raise DatasetError(f"{path}: not a granstudy packing: " + "; ".join(problems))

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from ..dataset import PARTICLE_VARS, DatasetError, contract_problems, open_packing
+from ..dataset import PARTICLE_VARS, DatasetError, contract_problems, load_netcdf, open_packing
 from ..metadata import VARIABLES, annotate
 
 #: Global attributes carried over from the packings (where present).
@@ -298,13 +298,7 @@ def open_merged(path: str | os.PathLike) -> xr.Dataset:
         Naming the file and every problem found (unreadable, truncated, foreign, a
         missing variable, wrong units, unconverged packings).
     """
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
-    except FileNotFoundError:
-        raise DatasetError(f"{path}: no such file") from None
-    except Exception as err:  # netCDF4 raises OSError/RuntimeError/ValueError variants
-        raise DatasetError(f"{path}: not a readable netCDF file ({err})") from err
+    ds = load_netcdf(path)
     problems = merged_problems(ds)
     if problems:
         raise DatasetError(f"{path}: not a granstudy merged file (contacts.nc): "
