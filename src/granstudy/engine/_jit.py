@@ -50,4 +50,4 @@ def _locate() -> None:
 
 drop_stale_cache(Path(FunctionCache(_locate)._cache_path), sources_digest())
 
-jit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=False)
+jit = numba.njit(cache=True, nogil=True, boundscheck=False, fastmath=False, error_model="numpy")

@@ -107,6 +107,7 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
     n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
                                               pair_idx, pair_par)
     ref = pos.copy()
+    inv_mass = 1.0 / mass  # multiplications in the loops below, not divisions
     rebuilds = 1
     half_skin_sq = (0.5 * skin) ** 2
     max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
@@ -122,8 +123,9 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             return OUT_OF_BUDGET, t, step, rebuilds, dt, ke, residual
         # first half kick and drift, tracking the displacement since the last list build
         disp = 0.0
+        half_dt = 0.5 * dt
         for i in range(n):
-            h = 0.5 * dt / mass[i]
+            h = half_dt * inv_mass[i]
             vel[i, 0] += h * force[i, 0]
             vel[i, 1] += h * force[i, 1]
             pos[i, 0] += dt * vel[i, 0]
@@ -149,12 +151,12 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
         zlow = np.inf
         w2 = 0.0
         for i in range(n):
-            h = 0.5 * dt / mass[i]
+            h = half_dt * inv_mass[i]
             vel[i, 0] += h * force[i, 0]
             vel[i, 1] += h * force[i, 1]
             ke_sum += mass[i] * (vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1])
             zlow = min(zlow, pos[i, 1])
-            w2 = max(w2, stiff[i] / mass[i])
+            w2 = max(w2, stiff[i] * inv_mass[i])
         ke = 0.5 * ke_sum / n
         if not np.isfinite(ke) or not np.isfinite(zlow):
             return NOT_FINITE, t, step, rebuilds, dt, ke, residual

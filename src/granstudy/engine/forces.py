@@ -100,41 +100,36 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
         stiff[i] = 0.0
     max_overlap = 0.0
     qmax = 0.0
+    # Branch-free pair loop: which pairs touch and which approach changes from
+    # step to step, and mispredicted branches cost more than the arithmetic.  A
+    # pair out of contact has overlap 0 and adds exact zeros.
     for p in range(n_pairs):
         i = pair_idx[p, 0]
         j = pair_idx[p, 1]
         dx = pos[i, 0] - pos[j, 0]
-        if dx > half_w:
-            dx -= width
-        elif dx < -half_w:
-            dx += width
+        dx = dx - width if dx > half_w else dx
+        dx = dx + width if dx < -half_w else dx
         dz = pos[i, 1] - pos[j, 1]
         dvx = vel[i, 0] - vel[j, 0]
         dvz = vel[i, 1] - vel[j, 1]
-        d2 = dx * dx + dz * dz
-        rs = pair_par[p, 2]
-        if d2 < rs * rs:
-            kk = pair_par[p, 0]
-            d = np.sqrt(d2)
-            overlap = rs - d
-            nx = dx / d
-            nz = dz / d
-            sq = np.sqrt(overlap)
-            fn = kk * overlap * sq - gamma * pair_par[p, 1] * (dvx * nx + dvz * nz)
-            if fn > 0.0:
-                force[i, 0] += fn * nx
-                force[i, 1] += fn * nz
-                force[j, 0] -= fn * nx
-                force[j, 1] -= fn * nz
-            kl = 1.5 * kk * sq
-            stiff[i] += kl
-            stiff[j] += kl
-            if overlap > max_overlap:
-                max_overlap = overlap
-        if dvx * dx + dvz * dz < 0.0:
-            q = (dvx * dvx + dvz * dvz) * pair_par[p, 3]
-            if q > qmax:
-                qmax = q
+        d = np.sqrt(dx * dx + dz * dz)
+        overlap = max(pair_par[p, 2] - d, 0.0)
+        kk = pair_par[p, 0]
+        sq = np.sqrt(overlap)
+        inv_d = 1.0 / d
+        approach = dvx * dx + dvz * dz  # |d| times the normal relative speed v_n
+        damp = gamma * pair_par[p, 1] * approach * inv_d if overlap > 0.0 else 0.0
+        fn_over_d = max(kk * overlap * sq - damp, 0.0) * inv_d
+        force[i, 0] += fn_over_d * dx
+        force[i, 1] += fn_over_d * dz
+        force[j, 0] -= fn_over_d * dx
+        force[j, 1] -= fn_over_d * dz
+        kl = 1.5 * kk * sq
+        stiff[i] += kl
+        stiff[j] += kl
+        max_overlap = max(max_overlap, overlap)
+        q = (dvx * dvx + dvz * dvz) * pair_par[p, 3]
+        qmax = max(qmax, q if approach < 0.0 else 0.0)
     n_arcs = arc_cx.shape[0]
     for i in range(n):
         r = radius[i]

@@ -49,8 +49,11 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
 def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
     """Write the pairs into the arrays while they fit; return how many there are.
 
-    (Growing the arrays inside this loop would make numba reload them on every
-    iteration: five times slower.)
+    The particles are counting-sorted into square cells of side 2 r_max + skin and
+    the pairs are listed in that cell order, so that pairs adjacent in the list
+    touch nearby particles (the force loop then finds them in cache).  Each pair
+    is stored once, as (i, j) with i < j.  (Growing the arrays inside this loop
+    would make numba reload them on every iteration: five times slower.)
     """
     n = pos.shape[0]
     rmax = 0.0
@@ -62,57 +65,66 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
         zmax = max(zmax, pos[i, 1])
     cell = 2.0 * rmax + skin
     ncx = int(width / cell)
+    if ncx < 3:  # neighbour columns would repeat: one column, minimum image for every pair
+        ncx = 1
     ncz = int((zmax - zmin) / cell) + 1
-    # linked cells: head[c] is the first particle of cell c, nxt[i] the next one
-    head = -np.ones(ncx * ncz, dtype=np.int64)
-    nxt = np.empty(n, dtype=np.int64)
-    cx = np.empty(n, dtype=np.int64)
-    cz = np.empty(n, dtype=np.int64)
+    n_cells = ncx * ncz
+    cell_of = np.empty(n, dtype=np.int64)
+    start = np.zeros(n_cells + 1, dtype=np.int64)
     for i in range(n):
-        a = int(pos[i, 0] / width * ncx)
-        if a >= ncx:
-            a = ncx - 1
-        b = int((pos[i, 1] - zmin) / cell)
-        if b >= ncz:
-            b = ncz - 1
-        cx[i] = a
-        cz[i] = b
-        c = b * ncx + a
-        nxt[i] = head[c]
-        head[c] = i
+        a = min(int(pos[i, 0] / width * ncx), ncx - 1)
+        b = min(int((pos[i, 1] - zmin) / cell), ncz - 1)
+        cell_of[i] = b * ncx + a
+        start[cell_of[i] + 1] += 1
+    for c in range(n_cells):
+        start[c + 1] += start[c]
+    # slot s holds particle order[s]; copies in slot order make the scans contiguous
+    order = np.empty(n, dtype=np.int64)
+    fill = start[:n_cells].copy()
+    for i in range(n):
+        c = cell_of[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    xs = np.empty(n)
+    zs = np.empty(n)
+    rs = np.empty(n)
+    for s in range(n):
+        xs[s] = pos[order[s], 0]
+        zs[s] = pos[order[s], 1]
+        rs[s] = radius[order[s]]
+    n_dcx = 3 if ncx >= 3 else 1
     half = 0.5 * width
     cap = pair_idx.shape[0]
     count = 0
-    for i in range(n):
-        for dcz in range(-1, 2):
-            b = cz[i] + dcz
-            if b < 0 or b >= ncz:
-                continue
-            for dcx in range(-1, 2):
-                a = (cx[i] + dcx) % ncx
-                j = head[b * ncx + a]
-                while j >= 0:
-                    if j > i:
-                        dx = pos[i, 0] - pos[j, 0]
-                        if dx > half:
-                            dx -= width
-                        elif dx < -half:
-                            dx += width
-                        dz = pos[i, 1] - pos[j, 1]
-                        reach = radius[i] + radius[j] + skin
-                        if dx * dx + dz * dz < reach * reach:
-                            if count < cap:
-                                reff = radius[i] * radius[j] / (radius[i] + radius[j])
-                                meff = mass[i] * mass[j] / (mass[i] + mass[j])
-                                kk = stiffness * np.sqrt(reff)
-                                pair_idx[count, 0] = i
-                                pair_idx[count, 1] = j
-                                pair_par[count, 0] = kk
-                                pair_par[count, 1] = meff
-                                pair_par[count, 2] = radius[i] + radius[j]
-                                pair_par[count, 3] = (kk / meff) ** 4
-                            count += 1
-                    j = nxt[j]
+    for s in range(n):
+        c = cell_of[order[s]]
+        a0 = c % ncx
+        b0 = c // ncx
+        for b in range(max(b0 - 1, 0), min(b0 + 2, ncz)):
+            for k in range(n_dcx):
+                a = (a0 + k - 1 + ncx) % ncx if n_dcx == 3 else a0
+                c2 = b * ncx + a
+                for t in range(max(start[c2], s + 1), start[c2 + 1]):
+                    dx = xs[s] - xs[t]
+                    dx = dx - width if dx > half else dx
+                    dx = dx + width if dx < -half else dx
+                    dz = zs[s] - zs[t]
+                    reach = rs[s] + rs[t] + skin
+                    if dx * dx + dz * dz < reach * reach:
+                        if count < cap:
+                            i = min(order[s], order[t])
+                            j = max(order[s], order[t])
+                            reff = radius[i] * radius[j] / (radius[i] + radius[j])
+                            meff = mass[i] * mass[j] / (mass[i] + mass[j])
+                            kk = stiffness * np.sqrt(reff)
+                            km2 = (kk / meff) * (kk / meff)
+                            pair_idx[count, 0] = i
+                            pair_idx[count, 1] = j
+                            pair_par[count, 0] = kk
+                            pair_par[count, 1] = meff
+                            pair_par[count, 2] = radius[i] + radius[j]
+                            pair_par[count, 3] = km2 * km2
+                        count += 1
     return count
 
 
