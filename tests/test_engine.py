@@ -133,6 +133,25 @@ def test_build_pairs_equals_brute_force(disks, n, skin):
             naive.HERTZ_TC * (m_ij / K_ij) ** 0.4, rel=1e-13)
 
 
+@pytest.mark.parametrize("spare", [-1, 0, 1])
+def test_build_pairs_at_exact_capacity(disks, spare):
+    """Storage one short of, exactly, or one more than the pair count: the same full list.
+
+    The cell scan writes every candidate to the next free slot; a full list must
+    not let a rejected candidate overwrite its last pair.  Two far-apart disks
+    alone in the last cell make the last candidate scanned a rejected one.
+    """
+    width = 24.0
+    pos, radius = disks(150, width, 0.0, 18.0)
+    pos = np.vstack([pos, [[width - 0.01, 20.0], [width - 1.4, 20.0]]])
+    radius = np.append(radius, [0.4, 0.4])
+    want = naive.pairs_within(pos, radius, width, SKIN)
+    for capacity in (0, len(want) + spare):
+        n_pairs, idx, par = pairs(pos, radius, width, SKIN, capacity=capacity)
+        assert sorted(map(tuple, idx)) == want
+        np.testing.assert_array_equal(par[:, 2], radius[idx[:, 0]] + radius[idx[:, 1]])
+
+
 def test_build_pairs_three_cells_wide(disks):
     """The narrowest allowed box (three neighbour cells) lists no pair twice."""
     skin = 0.25

@@ -36,8 +36,11 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
     pair_idx : int64 (P_cap, 2), pair_par : float64 (P_cap, 4)
         Storage to reuse; replaced by larger arrays when full.
     """
+    if pair_idx.shape[0] == 0:  # _fill_pairs writes one slot even when no pair is near
+        pair_idx = np.empty((16, 2), dtype=np.int64)
+        pair_par = np.empty((16, N_PAIR_PAR))
     count = _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par)
-    if count > pair_idx.shape[0]:
+    if count >= pair_idx.shape[0]:  # full: the last slot was scratch and may be overwritten
         cap = count + count // 2 + 16
         pair_idx = np.empty((cap, 2), dtype=np.int64)
         pair_par = np.empty((cap, N_PAIR_PAR))
@@ -48,6 +51,10 @@ def build_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
 @jit
 def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
     """Write the pairs into the arrays while they fit; return how many there are.
+
+    Every candidate is written to the next free slot (the last one once full),
+    and the count only advances for a near pair: so the list is complete only
+    when the count is below the capacity.
 
     The particles are counting-sorted into square cells of side 2 r_max + skin and
     the pairs are listed in that cell order, so that pairs adjacent in the list
@@ -92,39 +99,49 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
         xs[s] = pos[order[s], 0]
         zs[s] = pos[order[s], 1]
         rs[s] = radius[order[s]]
-    n_dcx = 3 if ncx >= 3 else 1
     half = 0.5 * width
-    cap = pair_idx.shape[0]
+    last = pair_idx.shape[0] - 1
     count = 0
     for s in range(n):
         c = cell_of[order[s]]
         a0 = c % ncx
-        b0 = c // ncx
-        for b in range(max(b0 - 1, 0), min(b0 + 2, ncz)):
-            for k in range(n_dcx):
-                a = (a0 + k - 1 + ncx) % ncx if n_dcx == 3 else a0
-                c2 = b * ncx + a
-                for t in range(max(start[c2], s + 1), start[c2 + 1]):
+        row0 = c - a0
+        for row in range(max(row0 - ncx, 0), min(row0 + 2 * ncx, n_cells), ncx):
+            # the three cells a0 - 1, a0, a0 + 1 of this row, as one or two slot ranges
+            if ncx == 1:
+                lo1, hi1, lo2, hi2 = start[row], start[row + 1], 0, 0
+            elif a0 == 0:
+                lo1, hi1 = start[row], start[row + 2]
+                lo2, hi2 = start[row + ncx - 1], start[row + ncx]
+            elif a0 == ncx - 1:
+                lo1, hi1 = start[row + a0 - 1], start[row + ncx]
+                lo2, hi2 = start[row], start[row + 1]
+            else:
+                lo1, hi1, lo2, hi2 = start[row + a0 - 1], start[row + a0 + 2], 0, 0
+            for lo, hi in ((lo1, hi1), (lo2, hi2)):
+                for t in range(max(lo, s + 1), hi):
                     dx = xs[s] - xs[t]
                     dx = dx - width if dx > half else dx
                     dx = dx + width if dx < -half else dx
                     dz = zs[s] - zs[t]
                     reach = rs[s] + rs[t] + skin
-                    if dx * dx + dz * dz < reach * reach:
-                        if count < cap:
-                            i = min(order[s], order[t])
-                            j = max(order[s], order[t])
-                            reff = radius[i] * radius[j] / (radius[i] + radius[j])
-                            meff = mass[i] * mass[j] / (mass[i] + mass[j])
-                            kk = stiffness * np.sqrt(reff)
-                            km2 = (kk / meff) * (kk / meff)
-                            pair_idx[count, 0] = i
-                            pair_idx[count, 1] = j
-                            pair_par[count, 0] = kk
-                            pair_par[count, 1] = meff
-                            pair_par[count, 2] = radius[i] + radius[j]
-                            pair_par[count, 3] = km2 * km2
-                        count += 1
+                    # branch-free: always write, keep the entry only if the pair is near
+                    slot = min(count, last)
+                    pair_idx[slot, 0] = min(order[s], order[t])
+                    pair_idx[slot, 1] = max(order[s], order[t])
+                    count += dx * dx + dz * dz < reach * reach
+    if count <= last:  # else the caller grows the arrays and calls again
+        for p in range(count):
+            i = pair_idx[p, 0]
+            j = pair_idx[p, 1]
+            reff = radius[i] * radius[j] / (radius[i] + radius[j])
+            meff = mass[i] * mass[j] / (mass[i] + mass[j])
+            kk = stiffness * np.sqrt(reff)
+            km2 = (kk / meff) * (kk / meff)
+            pair_par[p, 0] = kk
+            pair_par[p, 1] = meff
+            pair_par[p, 2] = radius[i] + radius[j]
+            pair_par[p, 3] = km2 * km2
     return count
 
 
