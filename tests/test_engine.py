@@ -22,7 +22,7 @@ from granstudy.engine.gas import place_disks
 from granstudy.engine.neighbours import build_pairs, wrap_x
 from granstudy.geometry import BottomProfile
 from granstudy.packing import bottom_arrays, disk_mass
-from granstudy.params import G, Arc, Bottom, Material
+from granstudy.params import G, Arc, Bottom, Material, Protocol
 
 EPS = 1e-3
 K = Material(deformation=EPS).stiffness
@@ -75,13 +75,16 @@ def energy(pos, vel, radius, width, g, profile):
 
 
 def run(pos, vel, radius, *, t_max, width=WIDTH, g=G, gamma=0.0, profile=None, fixed_dt=0.0,
-        dt_max=2e-3, max_steps=2**62, t_min=0.0, ke_tol=0.0, force_tol=0.0):
+        dt_max=2e-3, max_steps=2**62, t_min=0.0, ke_tol=0.0, force_tol=0.0,
+        steps_per_period=30.0, steps_per_collision=30.0):
     """run_dynamics in place; returns its status tuple."""
     profile = profile_of(Bottom(), width) if profile is None else profile
     return dyn.run_dynamics(
         pos, vel, radius, disk_mass(radius), float(width), float(g), K, float(gamma),
         *bottom_arrays(profile), profile.max_height, profile.min_height - 10.0, SKIN,
-        float(fixed_dt), float(dt_max), 30.0, 30.0, float(t_min), float(t_max), float(ke_tol),
+        float(fixed_dt), float(dt_max), float(steps_per_period), float(steps_per_collision),
+        float(t_min),
+        float(t_max), float(ke_tol),
         float(force_tol), 50, 0.5, int(max_steps))
 
 
@@ -308,7 +311,7 @@ def separation(pos, radius):
     return dist - radius.sum(), d / dist
 
 
-def collide(r0, r1, v, gamma, fixed_dt, angle=0.0, start=(4.0, HIGH)):
+def collide(r0, r1, v, gamma, fixed_dt, angle=0.0, start=(4.0, HIGH), **steps):
     """Run one collision without gravity past its end; return (t_c, restitution, state).
 
     Outside the contact the motion is exactly uniform (velocity Verlet integrates a
@@ -318,7 +321,8 @@ def collide(r0, r1, v, gamma, fixed_dt, angle=0.0, start=(4.0, HIGH)):
     gap0 = 0.05
     pos, vel, radius, K_ij, meff = head_on(r0, r1, v, angle, gap0, start)
     t_end = gap0 / v + 3 * naive.HERTZ_TC * (meff / K_ij) ** 0.4 * v**-0.2
-    status, t, *_ = run(pos, vel, radius, t_max=t_end, g=0.0, gamma=gamma, fixed_dt=fixed_dt)
+    status, t, *_ = run(pos, vel, radius, t_max=t_end, g=0.0, gamma=gamma, fixed_dt=fixed_dt,
+                        **steps)
     assert status == dyn.OUT_OF_BUDGET  # stopped by t_max, as asked
     gap, n = separation(pos, radius)
     v_sep = float((vel[1] - vel[0]) @ n)
@@ -364,6 +368,19 @@ def test_elastic_collision_adaptive_step(v):
     t_c, e, (_, _, _, K_ij, meff) = collide(0.4, 0.6, v, 0.0, 0.0)
     assert t_c == pytest.approx(hertz_tc(K_ij, meff, v), rel=5e-3)
     assert e == pytest.approx(1.0, abs=3e-3)
+
+
+@pytest.mark.parametrize("v", [0.3, 3.0, 10.0])
+def test_default_adaptive_step_resolves_collisions(v):
+    """The default step rule (Protocol's steps per period and per collision) keeps the
+    contact duration to 0.3 % and the restitution to 1e-3 undamped, 1e-2 damped."""
+    steps = {"steps_per_period": Protocol().steps_per_period,
+             "steps_per_collision": Protocol().steps_per_collision}
+    t_c, e, (_, _, _, K_ij, meff) = collide(0.4, 0.6, v, 0.0, 0.0, **steps)
+    assert t_c == pytest.approx(hertz_tc(K_ij, meff, v), rel=3e-3)
+    assert e == pytest.approx(1.0, abs=1e-3)
+    _, e, _ = collide(0.4, 0.6, v, 20.0, 0.0, **steps)
+    assert e == pytest.approx(naive.collision(K_ij, meff, v, 20.0)[1], abs=1e-2)
 
 
 @pytest.mark.parametrize("gamma", [5.0, 20.0, 80.0])

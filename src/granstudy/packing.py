@@ -270,9 +270,11 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
     tic = time.perf_counter()
     if proto.quench:
         # FIRE's step may grow to a fraction of the fastest vibration period of the
-        # settled pile (velocity Verlet is unstable beyond T / pi), which the last
-        # adaptive step resolves with steps_per_period steps: stiffer grains, smaller steps.
-        fire_dt_max = min(proto.fire_dt_max, last_dt * proto.steps_per_period / FIRE_STEPS_PER_PERIOD)
+        # settled pile (velocity Verlet is unstable beyond T / pi): stiffer grains,
+        # smaller steps.
+        period = dyn.fastest_period(state.pos, state.radius, state.mass, *common, *arcs,
+                                    profile.max_height, proto.skin)
+        fire_dt_max = min(proto.fire_dt_max, period / FIRE_STEPS_PER_PERIOD)
         status, quench_steps, residual = run_fire(
             state.pos, state.vel, state.radius, state.mass, *common, *arcs, profile.max_height,
             proto.skin, min(last_dt, fire_dt_max), fire_dt_max, proto.force_tol,

@@ -216,10 +216,15 @@ class Protocol:
     time_step : float or None
         Fixed time step; None means adaptive (see below).
     steps_per_period : float
-        Adaptive step: this many steps per period of the stiffest particle's vibration.
+        Adaptive step: this many steps per period of the stiffest particle's
+        vibration (Gershgorin's bound, which overestimates the frequency; velocity
+        Verlet is stable up to pi steps per true period).
     steps_per_collision : float
         Adaptive step: this many steps per Hertz contact duration of the hardest
-        impact among approaching neighbours.
+        impact among approaching neighbours.  This bound sets the step while the
+        pile settles; 20 keeps the contact duration to 0.3 % and the restitution
+        to 1e-3 (undamped) and 1e-2 (damped), measured in ``tests/test_engine.py``,
+        and takes a third fewer steps than 30.
     dt_max : float
         Upper bound on the adaptive dynamics step.
     fire_dt_max : float
@@ -247,8 +252,8 @@ class Protocol:
     force_tol: float = 1e-9
     max_quench_steps: int = 200_000
     time_step: float | None = None
-    steps_per_period: float = 20.0
-    steps_per_collision: float = 30.0
+    steps_per_period: float = 10.0
+    steps_per_collision: float = 20.0
     dt_max: float = 2e-3
     fire_dt_max: float = 1e-2
     skin: float = 0.25

@@ -153,8 +153,8 @@ $defs:
       force_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "static test: max |F| / (m g)"}
       max_quench_steps: {type: integer, minimum: 1, default: 200000, description: "FIRE step budget"}
       time_step: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "fixed time step; null: adaptive"}
-      steps_per_period: {type: number, exclusiveMinimum: 0, default: 20.0, description: "adaptive: steps per fastest vibration period"}
-      steps_per_collision: {type: number, exclusiveMinimum: 0, default: 30.0, description: "adaptive: steps per hardest Hertz collision"}
+      steps_per_period: {type: number, exclusiveMinimum: 0, default: 10.0, description: "adaptive: steps per fastest vibration period"}
+      steps_per_collision: {type: number, exclusiveMinimum: 0, default: 20.0, description: "adaptive: steps per hardest Hertz collision"}
       dt_max: {type: number, exclusiveMinimum: 0, default: 2.0e-3, description: "largest dynamics step"}
       fire_dt_max: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: "largest FIRE step; also at most a third of the settled pile's fastest vibration period"}
       skin: {type: number, exclusiveMinimum: 0, default: 0.25, description: "Verlet skin (d)"}

@@ -53,6 +53,34 @@ def choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_c
 
 
 @jit
+def fastest_period(pos, radius, mass, width, g, stiffness,
+                   arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin):
+    """Lower bound 2 pi / sqrt(2 max_i S_i / m_i) on the period of the fastest vibration (sqrt(d/g)).
+
+    Gershgorin's bound from the summed contact stiffnesses S_i of the
+    configuration (see :mod:`.forces`); infinite without contacts.
+    """
+    n = pos.shape[0]
+    force = np.zeros((n, 2))
+    stiff = np.zeros(n)
+    pair_idx = np.empty((8 * n, 2), dtype=np.int64)
+    pair_par = np.empty((8 * n, 4))
+    work = pos.copy()
+    wrap_x(work, width)
+    n_pairs, pair_idx, pair_par = build_pairs(work, radius, mass, width, skin, stiffness,
+                                              pair_idx, pair_par)
+    compute_forces(work, np.zeros((n, 2)), radius, mass, width, g, stiffness, 0.0,
+                   pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius, arc_half,
+                   arc_sense, bottom_top, skin, force, stiff)
+    w2 = 0.0
+    for i in range(n):
+        w2 = max(w2, stiff[i] / mass[i])
+    if w2 == 0.0:
+        return np.inf
+    return 2.0 * np.pi / np.sqrt(2.0 * w2)
+
+
+@jit
 def kinetic_energy(vel, mass):
     """Total kinetic energy sum 1/2 m v^2 (m0 g d)."""
     e = 0.0
