@@ -66,4 +66,4 @@ figures:
   weakpoly_curved: weakpoly_curved
 
 workflow:
-  batch_size: 20
+  batch_size: 50
