@@ -146,3 +146,50 @@ def test_refuses_a_repeated_seed(files):
 def test_refuses_nothing():
     with pytest.raises(DatasetError, match="no packings"):
         merge_files([])
+
+
+def _concatenated(singles):
+    """The merged layout by plain concatenation, from packings already in seed order."""
+    n = [s.sizes["particle"] for s in singles]
+    c = [s.sizes["contact"] for s in singles]
+    offset = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
+    r = np.arange(len(singles), dtype=np.int32)
+    data = {v: ("particle", np.concatenate([s[v].values.astype(np.float64) for s in singles]))
+            for v in ("x", "z", "radius", "mass", "h")}
+    data["realization"] = ("particle", np.repeat(r, n))
+    data["a"] = ("contact", np.concatenate(
+        [s["a"].values.astype(np.int64) + off for s, off in zip(singles, offset)]))
+    data["b"] = ("contact", np.concatenate(
+        [np.where(s["b"].values >= 0, s["b"].values.astype(np.int64) + off, -1)
+         for s, off in zip(singles, offset)]))
+    for v in ("fx", "fz", "overlap"):
+        data[v] = ("contact", np.concatenate([s[v].values.astype(np.float64) for s in singles]))
+    data["arc"] = ("contact", np.concatenate([s["arc"].values.astype(np.int32) for s in singles]))
+    data["contact_realization"] = ("contact", np.repeat(r, c))
+    data["seed"] = ("realization", np.array([s.attrs["seed"] for s in singles], dtype=np.int64))
+    data["max_residual"] = ("realization", np.array([s.attrs["max_residual"] for s in singles]))
+    return data
+
+
+@pytest.mark.parametrize("scenario", [None, SMALL_CURVED], ids=["flat", "arcs"])
+def test_merge_equals_plain_concatenation(tmp_path, scenario):
+    """Values and dtypes as a plain concatenation in seed order, whatever the input order;
+    the first packing given is cut to a few contacts, so that the merged contact arrays
+    outgrow the room guessed from it."""
+    args = () if scenario is None else (scenario,)
+    singles = {s: real_packing(s, *args) for s in range(5)}
+    singles[3] = singles[3].isel(contact=slice(0, 4))
+    order = (3, 0, 4, 1, 2)
+    paths = []
+    for s in order:
+        paths.append(tmp_path / f"{s}.nc")
+        write_netcdf(singles[s], paths[-1])
+    reference = _concatenated([singles[s] for s in sorted(singles)])
+    for merged in (merge_files(paths), merge_packings([singles[s] for s in order])):
+        assert set(merged.data_vars) | set(merged.coords) >= set(reference)
+        for name, (dims, values) in reference.items():
+            assert merged[name].dims == (dims,), name
+            assert merged[name].dtype == values.dtype, name
+            np.testing.assert_array_equal(merged[name].values, values, err_msg=name)
+        assert merged.attrs["n_realizations"] == 5
+        assert merged.attrs["title"].endswith("5 realizations")

@@ -8,6 +8,8 @@ import xarray as xr
 
 from factories import SMALL_CURVED, packing_dataset, real_packing, rest_height
 from granstudy.analysis import AnalysisParams, annotate_packing, compute_stats, merge_packings
+from granstudy.analysis.merge import open_merged
+from granstudy.analysis.stats import STATS_INPUTS
 from granstudy.config import schema
 from granstudy.dataset import write_netcdf
 from granstudy.geometry import BottomProfile
@@ -197,3 +199,13 @@ def test_writes_to_netcdf(flat, tmp_path):
         assert list(back["region"].values) == list(st["region"].values)
         for name in back.variables:  # units survive the round trip (bounds included)
             assert back[name].attrs["units"] == VARIABLES[name][0], name
+
+
+@pytest.mark.parametrize("scenario", [None, SMALL_CURVED], ids=["flat", "arcs"])
+def test_stats_inputs_are_all_it_reads(tmp_path, scenario):
+    """The analyse job loads only STATS_INPUTS of contacts.nc: the same statistics as from all."""
+    path = tmp_path / "contacts.nc"
+    write_netcdf(merged(3, scenario), path, compress=True)
+    part = open_merged(path, STATS_INPUTS)
+    assert not {"x", "radius", "overlap", "seed"} & set(part.variables)
+    xr.testing.assert_identical(compute_stats(part, SMALL), compute_stats(open_merged(path), SMALL))

@@ -19,6 +19,7 @@ import xarray as xr
 from factories import real_packing
 from granstudy.analysis import AnalysisParams, compute_stats, merge_packings
 from granstudy.analysis.merge import open_merged
+from granstudy.analysis.stats import STATS_INPUTS
 from granstudy.dataset import DatasetError, write_netcdf
 
 REPO = Path(__file__).resolve().parents[1]
@@ -87,14 +88,23 @@ def test_open_merged_reads_back_what_merge_wrote(merged, tmp_path):
     xr.testing.assert_identical(open_merged(path), merged)
 
 
+@pytest.mark.parametrize("variables", [None, STATS_INPUTS], ids=["all", "stats inputs"])
 @pytest.mark.parametrize("case", BAD)
-def test_open_merged_refuses(merged, tmp_path, case):
+def test_open_merged_refuses(merged, tmp_path, case, variables):
     make, problem = BAD[case]
     path = tmp_path / "contacts.nc"
     make(merged, path)
     with pytest.raises(DatasetError, match=rf"^{path}: .*{problem}") as err:
-        open_merged(path)
+        open_merged(path, variables)
     assert "granstudy merged file" in str(err.value) or case == "truncated"
+
+
+def test_open_merged_checks_what_it_does_not_load(merged, tmp_path):
+    path = tmp_path / "contacts.nc"
+    write_netcdf(merged.drop_vars("overlap"), path)
+    assert "overlap" not in STATS_INPUTS
+    with pytest.raises(DatasetError, match=r"missing variable\(s\) 'overlap'$"):
+        open_merged(path, STATS_INPUTS)
 
 
 def test_open_merged_of_a_missing_file(tmp_path):

@@ -11,15 +11,23 @@ and, for an arcs bottom, the profile on dimension ``bottom_arc``.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+import netCDF4
 import numpy as np
 import xarray as xr
 
 from . import __version__
 from .metadata import VARIABLES, annotate
-from .packing import Packing
 from .params import Scenario
+
+if TYPE_CHECKING:
+    # Only for the annotation: importing .packing loads the numba engine (about 50 MB),
+    # which the merge and analysis jobs, that import this module, never run.
+    from .packing import Packing
 
 PARTICLE_VARS = ("x", "z", "radius", "mass", "h")
 CONTACT_VARS = ("a", "b", "fx", "fz", "overlap")
@@ -94,6 +102,26 @@ def packing_to_dataset(packing: Packing) -> xr.Dataset:
     return annotate(ds)
 
 
+@contextmanager
+def _no_chunk_cache() -> Iterator[None]:
+    """Open netCDF files without HDF5's chunk cache, for files read or written whole.
+
+    By default every variable gets a chunk cache of 64 MiB, which keeps an
+    uncompressed copy of the chunks it reads or writes until the file closes; a
+    compressed merged file has one or two chunks a variable, so reading or writing
+    it whole held a second copy of all its data (and the freed caches stayed in the
+    process's heap).  A file read or written once, whole, gains nothing from the
+    cache.  The setting is process-wide, for the files opened inside the block, and
+    restored on leaving it.
+    """
+    size, n_slots, preemption = netCDF4.get_chunk_cache()
+    netCDF4.set_chunk_cache(0, n_slots, preemption)
+    try:
+        yield
+    finally:
+        netCDF4.set_chunk_cache(size, n_slots, preemption)
+
+
 def write_netcdf(ds: xr.Dataset, path: str | os.PathLike, compress: bool = False) -> None:
     """Write ``ds`` to ``path`` atomically: a temporary file beside it, then a rename.
 
@@ -107,7 +135,8 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike, compress: bool = False
     if compress:
         encoding = {name: {"zlib": True, "complevel": 1} for name in ds.data_vars}
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        with _no_chunk_cache():
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -163,11 +192,23 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
     return problems
 
 
-def load_netcdf(path: str | os.PathLike) -> xr.Dataset:
-    """Read a netCDF file into memory; a missing, unreadable or truncated file is a DatasetError."""
+def load_netcdf(path: str | os.PathLike,
+                select: Callable[[xr.Dataset], xr.Dataset] | None = None) -> xr.Dataset:
+    """Read a netCDF file into memory; a missing, unreadable or truncated file is a DatasetError.
+
+    Parameters
+    ----------
+    path : str or path-like
+    select : callable, optional
+        Given the file opened lazily (its metadata read, its values read only where
+        asked for), returns the part of it to load, e.g. some of its variables; it
+        may raise a DatasetError (a check of the file's layout).  Default: all of it.
+    """
     try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
-            ds = ds.load()
+        with _no_chunk_cache(), xr.open_dataset(path, engine="netcdf4") as ds:
+            ds = (ds if select is None else select(ds)).load()
+    except DatasetError:
+        raise
     except FileNotFoundError:
         raise DatasetError(f"{path}: no such file") from None
     except Exception as err:  # netCDF4 raises OSError/RuntimeError/ValueError variants

@@ -36,8 +36,9 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable, Sequence
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import xarray as xr
@@ -68,17 +69,14 @@ MERGED_ATTRS = ("scenario", "bottom", "force_tol", "n_realizations")
 
 @dataclass(frozen=True)
 class _Piece:
-    """The arrays of one checked packing."""
+    """What the merge keeps of one checked packing (its arrays go straight into the columns)."""
 
     name: str
     seed: int
     max_residual: float
     identity: str
-    particle: dict[str, np.ndarray]
-    a: np.ndarray
-    b: np.ndarray
-    contact: dict[str, np.ndarray]
-    arc: np.ndarray
+    n_particles: int
+    n_contacts: int
     attrs: dict
     arcs: xr.Dataset | None
 
@@ -118,11 +116,8 @@ def _piece(ds: xr.Dataset, name: str, checked: bool) -> _Piece:
         seed=int(ds.attrs["seed"]),
         max_residual=float(ds.attrs["max_residual"]),
         identity=_identity(ds.attrs["scenario_config"], name),
-        particle={v: np.asarray(ds[v].values, dtype=np.float64) for v in PARTICLE_VARS},
-        a=ds["a"].values.astype(np.int64),
-        b=ds["b"].values.astype(np.int64),
-        contact={v: np.asarray(ds[v].values, dtype=np.float64) for v in CONTACT_FLOATS},
-        arc=ds["arc"].values.astype(np.int32),
+        n_particles=ds.sizes["particle"],
+        n_contacts=ds.sizes["contact"],
         attrs={k: ds.attrs[k] for k in SHARED_ATTRS if k in ds.attrs},
         arcs=None if arcs is None else arcs.load().copy(deep=True),
     )
@@ -136,50 +131,130 @@ def _same_scenario(first: _Piece, p: _Piece) -> None:
             f"{first.attrs.get('scenario')!r}); merge only packings of one scenario")
 
 
-def _combine(pieces: list[_Piece]) -> xr.Dataset:
-    if not pieces:
-        raise DatasetError("no packings to merge")
-    first = pieces[0]
-    for p in pieces[1:]:
-        _same_scenario(first, p)
-    pieces = sorted(pieces, key=lambda p: p.seed)
-    first = pieces[0]  # the smallest seed: its attributes and profile are the merged ones
-    for prev, p in zip(pieces, pieces[1:]):
-        if p.seed == prev.seed:
-            raise DatasetError(f"{p.name}: seed {p.seed} also in {prev.name}; every realization "
-                               "must have its own seed")
+class _Column:
+    """A 1-D array filled packing by packing: the merged values of one variable.
 
-    n_part = np.array([p.particle["x"].size for p in pieces], dtype=np.int64)
-    n_cont = np.array([p.a.size for p in pieces], dtype=np.int64)
-    offset = np.concatenate([[0], np.cumsum(n_part)[:-1]])
-    r_index = np.arange(len(pieces), dtype=np.int32)
+    Keeping every packing's arrays and concatenating them at the end holds the
+    merged data twice (and the many small freed arrays stay in the heap).  A column
+    instead starts with room for ``capacity`` values: memory that is allocated but
+    never written takes no RAM, so a generous guess costs nothing, and a guess that
+    falls short grows the column by half.
+    """
 
-    a = np.concatenate([p.a + off for p, off in zip(pieces, offset)])
-    b = np.concatenate([np.where(p.b >= 0, p.b + off, -1) for p, off in zip(pieces, offset)])
-    data = {v: ("particle", np.concatenate([p.particle[v] for p in pieces]))
-            for v in PARTICLE_VARS}
-    data["realization"] = ("particle", np.repeat(r_index, n_part))
-    data["a"] = ("contact", a)
-    data["b"] = ("contact", b)
-    for v in CONTACT_FLOATS:
-        data[v] = ("contact", np.concatenate([p.contact[v] for p in pieces]))
-    data["arc"] = ("contact", np.concatenate([p.arc for p in pieces]))
-    data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
-    data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))
-    data["max_residual"] = ("realization", np.array([p.max_residual for p in pieces]))
-    merged = xr.Dataset(data)
-    if first.arcs is not None:
-        merged = merged.merge(first.arcs)
+    def __init__(self, dtype: type, capacity: int) -> None:
+        self._data = np.empty(max(capacity, 1), dtype=dtype)
+        self._size = 0
 
-    attrs = dict(first.attrs)
-    versions = sorted({str(p.attrs.get("granstudy_version", "")) for p in pieces} - {""})
-    if versions:
-        attrs["granstudy_version"] = ", ".join(versions)
-    attrs["n_realizations"] = len(pieces)
-    attrs["title"] = (f"granstudy merged packings, scenario {attrs.get('scenario', '?')}, "
-                      f"{len(pieces)} realizations")
-    merged.attrs = attrs
-    return annotate(merged)
+    def append(self, values: np.ndarray) -> None:
+        end = self._size + values.size
+        if end > self._data.size:
+            grown = np.empty(max(end, self._data.size * 3 // 2), dtype=self._data.dtype)
+            grown[:self._size] = self._data[:self._size]
+            self._data = grown
+        self._data[self._size:end] = values  # casts to the column's dtype
+        self._size = end
+
+    def finish(self) -> np.ndarray:
+        """The values, in an array of exactly their size (the column is spent)."""
+        data, self._data = self._data, None
+        # in place: the unused tail is handed back without copying the values (no view
+        # of ``data`` exists, as append never keeps one)
+        data.resize(self._size, refcheck=False)
+        return data
+
+
+#: dtype of each merged variable filled from the packings (see the module doc).
+_COLUMN_DTYPES = {**{v: np.float64 for v in PARTICLE_VARS + CONTACT_FLOATS},
+                  "a": np.int64, "b": np.int64, "arc": np.int32}
+
+
+class _Merger:
+    """Collects checked packings one at a time into the merged columns.
+
+    Each packing's arrays are copied into the columns as it is added, so memory
+    stays near the size of the merged result, whatever the number of packings.
+    ``a`` and ``b`` are kept local to their packing until :meth:`result`, which
+    knows every packing's place in seed order.
+    """
+
+    def __init__(self, n_packings: int) -> None:
+        self.n_packings = n_packings
+        self.pieces: list[_Piece] = []
+        self.columns: dict[str, _Column] = {}
+
+    def add(self, ds: xr.Dataset, piece: _Piece) -> None:
+        if not self.columns:
+            # room for n_packings times the first one, with slack for the contact count
+            # varying between packings (see _Column for why over-allocating is free)
+            sizes = {"particle": piece.n_particles, "contact": piece.n_contacts}
+            self.columns = {v: _Column(dtype, int(1.2 * self.n_packings * sizes[ds[v].dims[0]]))
+                            for v, dtype in _COLUMN_DTYPES.items()}
+        for v, column in self.columns.items():
+            column.append(ds[v].values)
+        self.pieces.append(piece)
+
+    def result(self) -> xr.Dataset:
+        """The merged Dataset (see the module doc); checks that every seed is distinct."""
+        pieces = self.pieces
+        if not pieces:
+            raise DatasetError("no packings to merge")
+        first = pieces[0]
+        for p in pieces[1:]:
+            _same_scenario(first, p)
+        # realizations in seed order (stable: of equal seeds, the first given comes first)
+        order = sorted(range(len(pieces)), key=lambda i: pieces[i].seed)
+        for prev, i in pairwise(order):
+            if pieces[i].seed == pieces[prev].seed:
+                raise DatasetError(f"{pieces[i].name}: seed {pieces[i].seed} also in "
+                                   f"{pieces[prev].name}; every realization must have its own seed")
+
+        n_part = np.array([p.n_particles for p in pieces], dtype=np.int64)
+        n_cont = np.array([p.n_contacts for p in pieces], dtype=np.int64)
+        columns = {v: column.finish() for v, column in self.columns.items()}
+        self.columns = {}
+        if order != list(range(len(order))):
+            for v, values in columns.items():  # one at a time: one extra column at most
+                counts = n_part if v in PARTICLE_VARS else n_cont
+                columns[v] = _in_order(values, counts, order)
+            pieces = [pieces[i] for i in order]
+            n_part, n_cont = n_part[order], n_cont[order]
+        first = pieces[0]  # the smallest seed: its attributes and profile are the merged ones
+
+        # contact indices from local to global: shift by the packing's first particle
+        offset = np.concatenate([[0], np.cumsum(n_part)[:-1]])
+        shift = np.repeat(offset, n_cont)
+        a, b = columns["a"], columns["b"]
+        a += shift
+        np.add(b, shift, out=b, where=b >= 0)  # b = -1 (the bottom) stays
+        del shift
+
+        r_index = np.arange(len(pieces), dtype=np.int32)
+        data = {v: ("particle", columns[v]) for v in PARTICLE_VARS}
+        data["realization"] = ("particle", np.repeat(r_index, n_part))
+        for v in ("a", "b") + CONTACT_FLOATS + ("arc",):
+            data[v] = ("contact", columns[v])
+        data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
+        data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))
+        data["max_residual"] = ("realization", np.array([p.max_residual for p in pieces]))
+        merged = xr.Dataset(data)
+        if first.arcs is not None:
+            merged = merged.merge(first.arcs)
+
+        attrs = dict(first.attrs)
+        versions = sorted({str(p.attrs.get("granstudy_version", "")) for p in pieces} - {""})
+        if versions:
+            attrs["granstudy_version"] = ", ".join(versions)
+        attrs["n_realizations"] = len(pieces)
+        attrs["title"] = (f"granstudy merged packings, scenario {attrs.get('scenario', '?')}, "
+                          f"{len(pieces)} realizations")
+        merged.attrs = attrs
+        return annotate(merged)
+
+
+def _in_order(values: np.ndarray, counts: np.ndarray, order: list[int]) -> np.ndarray:
+    """``values``, made of consecutive blocks of ``counts``, with the blocks put in ``order``."""
+    start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    return np.concatenate([values[start[i]:start[i] + counts[i]] for i in order])
 
 
 def merge_packings(datasets: Sequence[xr.Dataset],
@@ -205,7 +280,11 @@ def merge_packings(datasets: Sequence[xr.Dataset],
                  for i, ds in enumerate(datasets)]
     elif len(names) != len(datasets):
         raise ValueError(f"{len(names)} names for {len(datasets)} datasets")
-    return _combine([_piece(ds, name, checked=False) for ds, name in zip(datasets, names)])
+    pieces = [_piece(ds, name, checked=False) for ds, name in zip(datasets, names)]
+    merger = _Merger(len(datasets))
+    for ds, piece in zip(datasets, pieces):
+        merger.add(ds, piece)
+    return merger.result()
 
 
 def merge_files(paths: Iterable[str | os.PathLike], expected_config: str | None = None) -> xr.Dataset:
@@ -215,8 +294,8 @@ def merge_files(paths: Iterable[str | os.PathLike], expected_config: str | None 
     been made with exactly those parameters: a packing left over from an earlier
     configuration (e.g. restored after a failed rerun of its batch) is refused.
 
-    Files are read one at a time and only their arrays are kept, so memory stays
-    near the size of the merged result.
+    Files are read one at a time and each one's arrays are copied into the merged
+    arrays before the next is read, so memory stays near the size of the merged result.
 
     Raises
     ------
@@ -224,18 +303,21 @@ def merge_files(paths: Iterable[str | os.PathLike], expected_config: str | None 
         A file is missing, unreadable or truncated, breaks the contract, belongs to
         another scenario, or repeats a seed; the message names the file.
     """
-    pieces = []
+    paths = list(paths)
+    merger = _Merger(len(paths))
     for path in paths:
         ds = open_packing(path)
-        pieces.append(_piece(ds, str(path), checked=True))
         ds.close()
+        piece = _piece(ds, str(path), checked=True)
         if expected_config is not None and ds.attrs["scenario_config"] != expected_config:
             raise DatasetError(
                 f"{path}: made with other parameters than the scenario's current ones (its "
                 "scenario_config differs from the configuration): a packing of an earlier "
                 "configuration; delete it and rerun, and its batch remakes it")
-        _same_scenario(pieces[0], pieces[-1])  # fail early, before reading the rest
-    return _combine(pieces)
+        if merger.pieces:
+            _same_scenario(merger.pieces[0], piece)  # fail early, before reading the rest
+        merger.add(ds, piece)
+    return merger.result()
 
 
 def merged_problems(ds: xr.Dataset) -> list[str]:
@@ -289,8 +371,17 @@ def merged_problems(ds: xr.Dataset) -> list[str]:
     return problems
 
 
-def open_merged(path: str | os.PathLike) -> xr.Dataset:
+def open_merged(path: str | os.PathLike, variables: Collection[str] | None = None) -> xr.Dataset:
     """Load a merged file (``contacts.nc``) into memory and check its layout.
+
+    Parameters
+    ----------
+    path : str or path-like
+    variables : collection of str, optional
+        Load only these variables (those the file has), e.g.
+        :data:`granstudy.analysis.stats.STATS_INPUTS`, so that the analysis does not
+        hold what it never reads.  The whole layout is checked either way (the check
+        reads the values of the indices and of ``max_residual``).  Default: all.
 
     Raises
     ------
@@ -298,12 +389,14 @@ def open_merged(path: str | os.PathLike) -> xr.Dataset:
         Naming the file and every problem found (unreadable, truncated, foreign, a
         missing variable, wrong units, unconverged packings).
     """
-    ds = load_netcdf(path)
-    problems = merged_problems(ds)
-    if problems:
-        raise DatasetError(f"{path}: not a granstudy merged file (contacts.nc): "
-                           + "; ".join(problems))
-    return ds
+    def checked(ds: xr.Dataset) -> xr.Dataset:
+        problems = merged_problems(ds)
+        if problems:
+            raise DatasetError(f"{path}: not a granstudy merged file (contacts.nc): "
+                               + "; ".join(problems))
+        return ds if variables is None else ds[[v for v in ds.variables if v in variables]]
+
+    return load_netcdf(path, select=checked)
 
 
 __all__ = ["merge_files", "merge_packings", "merged_problems", "open_merged"]

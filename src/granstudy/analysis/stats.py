@@ -94,11 +94,16 @@ from ..params import ConfigError
 from . import distributions as dist
 from .errors import AnalysisError
 from .prediction import predict_fz
-from .weights import (BOTTOM_CLASSES, CONCAVE, CONVEX, CUSP, LAYER_TO_LAYER, contact_quantities,
-                      particle_quantities)
+from .weights import (BOTTOM_CLASSES, CONCAVE, CONVEX, CUSP, LAYER_TO_LAYER, contact_classes,
+                      contact_forces, particle_quantities)
 
 #: Subsampled (f, phi) points per force set, for scatter plots.
 SCATTER_POINTS = 20_000
+#: The variables of merged packings that :func:`compute_stats` reads (``arc`` and
+#: ``arc_sense`` for arcs bottoms only): the analyse job loads no others
+#: (:func:`granstudy.analysis.merge.open_merged`).
+STATS_INPUTS = ("z", "mass", "h", "realization", "a", "b", "fx", "fz", "arc",
+                "contact_realization", "arc_sense")
 
 
 def _pair(value: Any, name: str) -> tuple[float, float]:
@@ -198,6 +203,13 @@ class AnalysisParams:
 # building blocks
 
 
+def _indices(var: xr.DataArray) -> np.ndarray:
+    """An index variable's values: as stored if integer (bincount takes any integer type,
+    and an int64 copy of a merged contact list is tens of MB), else as int64."""
+    values = np.asarray(var.values)
+    return values if np.issubdtype(values.dtype, np.integer) else values.astype(np.int64)
+
+
 def _realizations(ds: xr.Dataset) -> tuple[int, np.ndarray, np.ndarray]:
     """R, the realization of each particle and of each contact (single packing: R = 1)."""
     n, c = ds.sizes["particle"], ds.sizes["contact"]
@@ -206,8 +218,8 @@ def _realizations(ds: xr.Dataset) -> tuple[int, np.ndarray, np.ndarray]:
     if "contact_realization" not in ds.variables:
         raise AnalysisError("merged packings need contact_realization beside realization")
     r = int(ds.sizes.get("realization", ds.attrs.get("n_realizations", 0)))
-    preal = ds["realization"].values.astype(np.int64)
-    creal = ds["contact_realization"].values.astype(np.int64)
+    preal = _indices(ds["realization"])
+    creal = _indices(ds["contact_realization"])
     if preal.size and (preal.min() < 0 or preal.max() >= r):
         raise AnalysisError(f"particle realization indices outside 0 .. {r - 1}")
     if creal.size and (creal.min() < 0 or creal.max() >= r):
@@ -236,8 +248,7 @@ def particle_regions(ds: xr.Dataset, params: AnalysisParams) -> dict[str, np.nda
 def force_sets(ds: xr.Dataset, params: AnalysisParams) -> dict[str, np.ndarray]:
     """Contact-set name -> bool (C,) membership, for a Dataset with ``contact_class``."""
     h = ds["h"].values
-    a = ds["a"].values.astype(np.int64)
-    b = ds["b"].values.astype(np.int64)
+    a, b = _indices(ds["a"]), _indices(ds["b"])
     pair = b >= 0
     in_bulk = (h > params.bulk[0]) & (h < params.bulk[1])
     bulk = np.zeros(a.size, dtype=bool)
@@ -359,7 +370,7 @@ def _height_stats(out: _Collector, q: xr.Dataset, params: AnalysisParams, preal:
 def _force_stats(out: _Collector, q: xr.Dataset, sets: dict[str, np.ndarray], creal: np.ndarray,
                  f_edges: np.ndarray, phi_edges: np.ndarray, boot: dist.Bootstrap,
                  n_scatter: int, rng: np.random.Generator) -> None:
-    force, force_z, angle = q["force"].values, q["force_z"].values, q["angle"].values
+    fx_all, fz_all = q["fx"].values, q["fz"].values
     g, nb, nphi = len(sets), f_edges.size - 1, phi_edges.size - 1
     arr = {name: np.full(shape, np.nan) for name, shape in [
         ("mean_force", (g,)), ("mean_force_z", (g,)), ("p_f", (g, nb)), ("p_f_error", (g, nb)),
@@ -370,7 +381,10 @@ def _force_stats(out: _Collector, q: xr.Dataset, sets: dict[str, np.ndarray], cr
     count = np.zeros(g, dtype=np.int64)
     scatter_count = np.zeros(g, dtype=np.int64)
     for i, mask in enumerate(sets.values()):
-        real, mag, vert, phi = creal[mask], force[mask], force_z[mask], angle[mask]
+        # the forces of this set only: computing them for every contact would hold three
+        # more float64 copies of the whole contact list
+        real = creal[mask]
+        phi, mag, vert = contact_forces(fx_all[mask], fz_all[mask])
         count[i] = mag.size
         f, arr["mean_force"][i] = dist.rescaled(mag)
         fz, arr["mean_force_z"][i] = dist.rescaled(vert)
@@ -421,7 +435,9 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
     """
     params = AnalysisParams() if params is None else params
     n_real, preal, creal = _realizations(merged)
-    q = contact_quantities(particle_quantities(merged))
+    # contact_quantities without angle, force and force_z: _force_stats makes those per set
+    q = particle_quantities(merged)
+    q = q.assign(contact_class=("contact", contact_classes(q)))
     boot_seed, scatter_seed = np.random.SeedSequence(params.bootstrap_seed).spawn(2)
     boot = dist.Bootstrap.draw(n_real, params.bootstrap_samples, boot_seed)
     rng = np.random.default_rng(scatter_seed)
@@ -476,4 +492,5 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
     return annotate(ds)
 
 
-__all__ = ["AnalysisParams", "SCATTER_POINTS", "compute_stats", "force_sets", "particle_regions"]
+__all__ = ["AnalysisParams", "SCATTER_POINTS", "STATS_INPUTS", "compute_stats", "force_sets",
+           "particle_regions"]

@@ -74,7 +74,10 @@ def _flag_attrs(kind: str, names: tuple[str, ...], with_none: bool) -> dict:
 
 
 def _contact_arrays(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
-    return ds["a"].values.astype(np.int64), ds["b"].values.astype(np.int64)
+    # no copy where they are int64 already (merged files): each copy of a merged
+    # contact list is tens of MB
+    return (np.asarray(ds["a"].values, dtype=np.int64),
+            np.asarray(ds["b"].values, dtype=np.int64))
 
 
 def bottom_layer_mask(ds: xr.Dataset) -> np.ndarray:
@@ -136,13 +139,19 @@ def particle_quantities(ds: xr.Dataset) -> xr.Dataset:
     in_layer = bottom_layer_mask(ds)
 
     pair = b >= 0
-    ap, bp, fzp = a[pair], b[pair], fz[pair]
-    b_above = z[bp] > z[ap]  # b presses on a: the downward component on a is -fz
-    a_above = z[ap] > z[bp]  # a presses on b: the force on b is -F, downward component +fz
+    receiver, giver = a[pair], b[pair]
+    b_above = z[giver] > z[receiver]  # b presses on a: the downward component on a is -fz
+    a_above = z[receiver] > z[giver]  # a presses on b: the force on b is -F, downward +fz
+    # The lower particle receives.  Swaps and signs are made in place, and the level
+    # contacts (neither above) dropped one array at a time: with merged realizations
+    # each of these arrays is a copy of the whole contact list.
+    receiver[a_above], giver[a_above] = giver[a_above], receiver[a_above]
+    down = fz[pair]
+    np.negative(down, out=down, where=b_above)
     vertical = b_above | a_above
-    receiver = np.where(b_above, ap, bp)[vertical]
-    giver = np.where(b_above, bp, ap)[vertical]
-    down = np.where(b_above, -fzp, fzp)[vertical]
+    receiver = receiver[vertical]
+    giver = giver[vertical]
+    down = down[vertical]
 
     weight = mass * G + np.bincount(receiver, down, minlength=n)
     counted = ~(in_layer[receiver] & in_layer[giver])
@@ -156,6 +165,33 @@ def particle_quantities(ds: xr.Dataset) -> xr.Dataset:
     )
     out["bottom_class"].attrs.update(_flag_attrs("bottom_class", BOTTOM_CLASSES, with_none=True))
     return out
+
+
+def contact_forces(fx: np.ndarray, fz: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The angle phi in [0, pi] (rad), |F| and |F_z| (m0 g) of contact forces (fx, fz).
+
+    Element by element, so a subset of the contacts gives the same values as the
+    whole list: the statistics compute them per contact set, not for every contact.
+    """
+    fx = np.asarray(fx, dtype=np.float64)
+    fz = np.asarray(fz, dtype=np.float64)
+    force_z = np.abs(fz)
+    # flip F where it points down so that it runs from the lower to the upper centre
+    angle = np.arctan2(force_z, np.where(fz < 0, -fx, fx))
+    return angle, np.hypot(fx, fz), force_z
+
+
+def contact_classes(ds: xr.Dataset) -> np.ndarray:
+    """int8 (C,): the class of each contact, an index into :data:`CONTACT_CLASSES`."""
+    _require(ds, ("a", "b"), "the contact classes")
+    a, b = _contact_arrays(ds)
+    in_layer = bottom_layer_mask(ds)
+    pair = b >= 0
+    both = np.zeros(a.size, dtype=np.int8)  # how many of the two are in the bottom layer
+    both[pair] = in_layer[a[pair]].astype(np.int8) + in_layer[b[pair]].astype(np.int8)
+    cls = np.array([INTERIOR, LAYER_TO_LAYER, INTRALAYER], dtype=np.int8)[both]
+    cls[~pair] = BOTTOM
+    return cls
 
 
 def contact_quantities(ds: xr.Dataset) -> xr.Dataset:
@@ -174,23 +210,12 @@ def contact_quantities(ds: xr.Dataset) -> xr.Dataset:
         ``contact_class`` int8 (an index into :data:`CONTACT_CLASSES`).
     """
     _require(ds, ("a", "b", "fx", "fz"), "the contact quantities")
-    a, b = _contact_arrays(ds)
-    fx = ds["fx"].values
-    fz = ds["fz"].values
-    # flip F where it points down so that it runs from the lower to the upper centre
-    flip = np.where(fz < 0, -1.0, 1.0)
-    angle = np.arctan2(np.abs(fz), flip * fx)
-    in_layer = bottom_layer_mask(ds)
-    pair = b >= 0
-    both = np.zeros(a.size, dtype=np.int8)
-    both[pair] = in_layer[a[pair]].astype(np.int8) + in_layer[b[pair]].astype(np.int8)
-    cls = np.choose(both, [INTERIOR, LAYER_TO_LAYER, INTRALAYER]).astype(np.int8)
-    cls[~pair] = BOTTOM
+    angle, force, force_z = contact_forces(ds["fx"].values, ds["fz"].values)
     out = ds.assign(
         angle=("contact", angle),
-        force=("contact", np.hypot(fx, fz)),
-        force_z=("contact", np.abs(fz)),
-        contact_class=("contact", cls),
+        force=("contact", force),
+        force_z=("contact", force_z),
+        contact_class=("contact", contact_classes(ds)),
     )
     out["contact_class"].attrs.update(
         _flag_attrs("contact_class", CONTACT_CLASSES, with_none=False))
@@ -208,4 +233,5 @@ def annotate_packing(ds: xr.Dataset) -> xr.Dataset:
 
 
 __all__ = ["AnalysisError", "BOTTOM_CLASSES", "CONTACT_CLASSES", "NOT_BOTTOM", "annotate_packing",
-           "bottom_layer_mask", "contact_quantities", "particle_quantities"]
+           "bottom_layer_mask", "contact_classes", "contact_forces", "contact_quantities",
+           "particle_quantities"]
