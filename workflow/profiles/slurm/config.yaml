@@ -38,6 +38,9 @@ configfile: batch.yaml
 # results/benchmarks/{merge,analyse}/*.tsv of two runs, on a 2-core Xeon VM):
 #   merge:   171 MB of packings in, max_rss 638-674 MB, 12.5 s  (quick study: 2 MB, 158 MB, 0.7 s)
 #   analyse:  17 MB contacts.nc in, max_rss 602-797 MB,  4.5 s  (quick: 1.3 MB, 160 MB, 0.7 s)
+# Since merge fills preallocated arrays and neither keeps HDF5's chunk cache, the same jobs
+# measure merge 322 MB / 8.7-9.7 s and analyse 380 MB / 2.4-3.1 s (two snakemake runs);
+# the requests below still follow the older, larger figures, a wider margin.
 # Memory grows linearly with the input (at most 3 x for merge, 39 x for analyse, over a
 # 150 MB base), so it is asked for in proportion to it with a margin of 2 (at least 2000 MB,
 # 2.5 x the full study's). Runtime: a 5 minute floor (20 x the measured time) plus 1 minute
