@@ -464,6 +464,20 @@ def test_adaptive_step_resolves_the_fastest_vibration():
     assert 2 * math.pi / math.sqrt(omega2) / dt >= 20.0 / math.sqrt(2) * (1 - 1e-12)
 
 
+def test_fastest_period_of_a_resting_disk():
+    """FIRE's step cap comes from 2 pi / sqrt(2 S / m), S = 1.5 K sqrt(delta); no contact: inf."""
+    r = 0.5
+    pos, radius = np.array([[3.0, r - EPS]]), np.array([r])
+    profile = profile_of(Bottom())
+    args = (radius, disk_mass(radius), float(WIDTH), G, K, *bottom_arrays(profile),
+            profile.max_height, SKIN)
+    omega2 = 1.5 * K * math.sqrt(r) * math.sqrt(EPS) / disk_mass(r)
+    assert dyn.fastest_period(pos, *args) == pytest.approx(2 * math.pi / math.sqrt(2 * omega2),
+                                                            rel=1e-12)
+    assert pos[0, 1] == r - EPS  # the state is left alone
+    assert dyn.fastest_period(pos + [0.0, 1.0], *args) == math.inf
+
+
 def test_contact_duration_by_stepping():
     """Count the steps with overlap, one run_dynamics call (max_steps = 1) at a time."""
     dt = 1e-4
