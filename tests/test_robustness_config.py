@@ -13,14 +13,11 @@ Every case is one snakemake start-up (a few seconds); they run side by side.
 from __future__ import annotations
 
 import subprocess
-import sys
 import textwrap
 from pathlib import Path
 
 import pytest
-
-REPO = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
+from snake import SNAKEMAKE, wait_all
 
 GOOD = """
 defaults:
@@ -79,11 +76,7 @@ def refusals(tmp_path_factory) -> dict[str, tuple[subprocess.CompletedProcess, P
     (workdir / "good.yaml").write_text(textwrap.dedent(GOOD))
     running["good"] = (start(workdir, [str(workdir / "good.yaml")], "-n", "results/s/stats.nc"),
                        workdir)
-    done = {}
-    for case, (proc, workdir) in running.items():
-        out, _ = proc.communicate(timeout=300)
-        done[case] = (subprocess.CompletedProcess(proc.args, proc.returncode, out), workdir)
-    return done
+    return wait_all(running, timeout=300)
 
 
 @pytest.mark.parametrize("case", BAD)

@@ -10,21 +10,17 @@ variable stops the job with a DatasetError that says which file and what.
 from __future__ import annotations
 
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import xarray as xr
-
 from factories import real_packing
+from snake import SNAKEMAKE, TINY, wait_all
+
 from granstudy.analysis import AnalysisParams, compute_stats, merge_packings
 from granstudy.analysis.merge import open_merged
 from granstudy.analysis.stats import STATS_INPUTS
 from granstudy.dataset import DatasetError, write_netcdf
-
-REPO = Path(__file__).resolve().parents[1]
-TINY = REPO / "tests" / "data" / "tiny.yaml"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 
 
 @pytest.fixture(scope="module")
@@ -135,11 +131,7 @@ def analysed(merged, tmp_path_factory) -> dict[str, tuple[subprocess.CompletedPr
                            "--allowed-rules", "analyse"]  # (takes every word after it)
         running[case] = (subprocess.Popen(cmd, cwd=workdir, text=True, stdout=subprocess.PIPE,
                                           stderr=subprocess.STDOUT), workdir)
-    done = {}
-    for case, (proc, workdir) in running.items():
-        out, _ = proc.communicate(timeout=600)
-        done[case] = (subprocess.CompletedProcess(proc.args, proc.returncode, out), workdir)
-    return done
+    return wait_all(running, timeout=600)
 
 
 @pytest.mark.parametrize("case", WORKFLOW_CASES)

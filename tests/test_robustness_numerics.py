@@ -10,15 +10,11 @@ the failed seeds are listed at the end (``onerror`` in the Snakefile).
 from __future__ import annotations
 
 import subprocess
-import sys
-from pathlib import Path
 
 import pytest
+from snake import REPO, SNAKEMAKE
 
 from granstudy import cli
-
-REPO = Path(__file__).resolve().parents[1]
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 
 CONFIG = """
 defaults:

@@ -17,7 +17,6 @@ import importlib.util
 import os
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -26,13 +25,10 @@ import pytest
 import xarray as xr
 import yaml
 from matplotlib import image
-
 from slurm_cluster import ETC, PARTITION, SlurmCluster, client_env
+from snake import REPO, SNAKEMAKE, TINY
 
-REPO = Path(__file__).resolve().parents[1]
-TINY = REPO / "tests" / "data" / "tiny.yaml"
 PROFILE = REPO / "workflow" / "profiles" / "slurm"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
 #: Wall-clock bounds (s) of the two runs; the tiny study takes about a minute on 2 cores.
 TIMEOUT = 300
 CLUSTER_RULES = ("simulate", "merge", "analyse")

@@ -10,10 +10,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 import yaml
-
-REPO = Path(__file__).resolve().parents[1]
-TINY = REPO / "tests" / "data" / "tiny.yaml"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
+from snake import REPO, SNAKEMAKE, TINY
 
 
 def snakemake(workdir: Path, *args: str, config: Path = TINY) -> subprocess.CompletedProcess:
