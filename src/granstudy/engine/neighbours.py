@@ -119,14 +119,15 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
             else:
                 lo1, hi1, lo2, hi2 = start[row + a0 - 1], start[row + a0 + 2], 0, 0
             for lo, hi in ((lo1, hi1), (lo2, hi2)):
-                for t in range(max(lo, s + 1), hi):
+                for tt in range(max(lo, s + 1), hi):
+                    t = np.uintp(tt)  # unsigned: no negative-index wraparound (see forces)
                     dx = xs[s] - xs[t]
                     dx = dx - width if dx > half else dx
                     dx = dx + width if dx < -half else dx
                     dz = zs[s] - zs[t]
                     reach = rs[s] + rs[t] + skin
                     # branch-free: always write, keep the entry only if the pair is near
-                    slot = min(count, last)
+                    slot = np.uintp(min(count, last))
                     pair_idx[slot, 0] = min(order[s], order[t])
                     pair_idx[slot, 1] = max(order[s], order[t])
                     count += dx * dx + dz * dz < reach * reach
