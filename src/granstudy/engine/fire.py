@@ -62,6 +62,8 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
                                               pair_idx, pair_par)
     ref = pos.copy()
     half_skin_sq = (0.5 * skin) ** 2
+    inv_mass = 1.0 / mass
+    inv_weight_sq = inv_mass * inv_mass / (g * g)  # 1 / (m_i g)^2, for the residual
     compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0, pair_idx, pair_par,
                    n_pairs, arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top,
                    skin, force, stiff)
@@ -69,7 +71,7 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
     dt_min = DT_MIN_FRACTION * dt_start
     alpha = ALPHA_START
     n_positive = 0
-    residual, power = _measure(force, vel, mass, g)
+    residual, power = _measure(force, vel, inv_weight_sq)
     for step in range(max_steps + 1):
         if not np.isfinite(residual):
             return NOT_FINITE, step, residual
@@ -96,7 +98,7 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
         v2 = 0.0
         f2 = 0.0
         for i in range(n):
-            h = dt / mass[i]
+            h = dt * inv_mass[i]
             vel[i, 0] += h * force[i, 0]
             vel[i, 1] += h * force[i, 1]
             v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
@@ -127,17 +129,21 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
                                    arc_half, arc_sense, bottom_top, skin, force, stiff)
         if max_ov > overlap_limit:
             return OVERLAP_BLOWUP, step, max_ov
-        residual, power = _measure(force, vel, mass, g)
+        residual, power = _measure(force, vel, inv_weight_sq)
     return OUT_OF_BUDGET, max_steps, residual
 
 
 @jit
-def _measure(force, vel, mass, g):
-    """Static residual max |F_i| / (m_i g) and the power F.v of the whole system."""
-    residual = 0.0
+def _measure(force, vel, inv_weight_sq):
+    """Static residual max |F_i| / (m_i g) and the power F.v of the whole system.
+
+    ``inv_weight_sq`` is 1 / (m_i g)^2: the largest squared ratio needs no square
+    root or division per particle, only one square root at the end.
+    """
+    residual_sq = 0.0
     power = 0.0
-    for i in range(mass.shape[0]):
+    for i in range(force.shape[0]):
         fi2 = force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
-        residual = max(residual, np.sqrt(fi2) / (mass[i] * g))
+        residual_sq = max(residual_sq, fi2 * inv_weight_sq[i])
         power += force[i, 0] * vel[i, 0] + force[i, 1] * vel[i, 1]
-    return residual, power
+    return np.sqrt(residual_sq), power
