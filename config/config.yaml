@@ -23,16 +23,24 @@ scenarios:
     bottom: {shape: arcs, arc_radius: 20.0}
 
   # Protocol sensitivity (not in the default run; `snakemake protocol_table`):
-  # the default protocol quenches once the pile has formed (about 25-30 time units).
+  # the default protocol quenches once the pile has formed (about 20-25 time units).
   polydisperse_flat_long:
     # ten times more damped dynamics before the quench
     realizations: 40
     protocol: {settle_min_time: 280.0, settle_max_time: 300.0}
   polydisperse_flat_dynamics:
     # dynamics only, no quench: 1e-4 is what damped dynamics reaches in about
-    # 1100 time units (40 s a packing); 1e-6 would take several times longer
+    # 1100 time units (15 s a packing); 1e-6 would take several times longer
     realizations: 40
     protocol: {quench: false, force_tol: 1.0e-4, max_time: 3000.0}
+  polydisperse_flat_fine:
+    # a dynamics step a third of the default one or less: does the integration accuracy matter?
+    realizations: 100
+    protocol: {steps_per_collision: 30.0, steps_per_period: 20.0, dt_max: 1.0e-3}
+  polydisperse_flat_hotgas:
+    # a gas five times hotter: initial velocities of spread 0.5 instead of 0.1
+    realizations: 100
+    protocol: {gas_speed: 0.5}
 
   # Boundary experiments the study proposes (not in the default run; `snakemake experiments`):
   weakpoly_cusps:
@@ -58,7 +66,8 @@ study: [polydisperse_flat, weakpoly_flat, weakpoly_curved]
 experiments:
   boundaries: [weakpoly_flat, weakpoly_curved, weakpoly_cusps, weakpoly_largebottom]
   hardness: [polydisperse_flat, polydisperse_flat_hard]
-protocol_comparison: [polydisperse_flat, polydisperse_flat_long, polydisperse_flat_dynamics]
+protocol_comparison: [polydisperse_flat, polydisperse_flat_long, polydisperse_flat_dynamics,
+                      polydisperse_flat_fine, polydisperse_flat_hotgas]
 
 figures:
   polydisperse: polydisperse_flat

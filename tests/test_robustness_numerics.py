@@ -21,10 +21,10 @@ defaults:
   n_particles: 120
   width: 8.0
 scenarios:
-  stiff_step:      # a fixed step of 0.05 against a vibration period of ~0.16
-    protocol: {time_step: 0.05}
-  huge_step:       # a fixed step of 1: grains jump into each other in one step
-    protocol: {time_step: 1.0}
+  stiff_step:      # a fixed step of 0.04 against a vibration period of ~0.16
+    protocol: {time_step: 0.04}
+  huge_step:       # a fixed step of 2 (a fall of 2 d): grains jump into each other in one step
+    protocol: {time_step: 2.0}
   fast_gas:        # speeds of 1e200: the kinetic energy overflows at the first step
     protocol: {gas_speed: 1.0e+200}
   soft:            # overlaps beyond half the smallest radius under the pile's weight
@@ -43,9 +43,9 @@ scenarios:
 CASES = {
     "stiff_step": (0, ["settling", "beyond protocol.max_overlap_fraction = 0.5",
                        "time step is too large for the stiffness",
-                       "lower protocol.time_step (now 0.05)", "lower deformation"]),
+                       "lower protocol.time_step (now 0.04)", "lower deformation"]),
     "huge_step": (0, ["more than a diameter", "through the bottom",
-                      "lower protocol.time_step (now 1)"]),
+                      "lower protocol.time_step (now 2)"]),
     "fast_gas": (0, ["non-finite (NaN/inf)", "lower protocol.dt_max",
                      "lower protocol.gas_speed (now 1e+200)"]),
     "soft": (0, ["beyond protocol.max_overlap_fraction", "too soft for the load",

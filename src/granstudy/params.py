@@ -218,13 +218,18 @@ class Protocol:
     steps_per_period : float
         Adaptive step: this many steps per period of the stiffest particle's
         vibration (Gershgorin's bound, which overestimates the frequency; velocity
-        Verlet is stable up to pi steps per true period).
+        Verlet is stable up to pi steps per true period, so 7 keeps a margin of
+        more than 2).
     steps_per_collision : float
         Adaptive step: this many steps per Hertz contact duration of the hardest
         impact among approaching neighbours.  This bound sets the step while the
-        pile settles; 20 keeps the contact duration to 0.3 % and the restitution
-        to 1e-3 (undamped) and 1e-2 (damped), measured in ``tests/test_engine.py``,
-        and takes a third fewer steps than 30.
+        gas lands on the pile, ``dt_max`` most of the rest.  The defaults (10 per
+        collision, 7 per period, ``dt_max`` 3e-3) keep the contact duration to
+        0.7 % and the restitution to 1e-3 (undamped) and 2e-2 (damped) at impact
+        speeds 0.3-10, measured in ``tests/test_engine.py``; they settle the pile
+        in 40 % fewer steps than (20, 10, 2e-3), and the protocol-sensitivity table
+        compares them with a step a third as large or less
+        (``polydisperse_flat_fine`` in ``config/config.yaml``).
     dt_max : float
         Upper bound on the adaptive dynamics step.
     fire_dt_max : float
@@ -238,7 +243,10 @@ class Protocol:
         Upper bound on the height of the initial gas region (d); a scenario whose
         N needs a taller region at ``gas_packing_fraction`` cannot fit.
     gas_speed : float
-        Standard deviation of each initial velocity component (sqrt(g d)).
+        Standard deviation of each initial velocity component (sqrt(g d)).  The
+        gas gains ~9 sqrt(g d) falling onto the pile anyway; a cold gas (0.1)
+        splashes less and forms the pile ~4 time units sooner than 0.5 (compared
+        in the protocol-sensitivity table: ``polydisperse_flat_hotgas``).
     max_overlap_fraction : float
         Blow-up guard: an overlap above this fraction of the smaller radius stops
         the packing with an error (time step too large for the stiffness).
@@ -252,14 +260,14 @@ class Protocol:
     force_tol: float = 1e-9
     max_quench_steps: int = 200_000
     time_step: float | None = None
-    steps_per_period: float = 10.0
-    steps_per_collision: float = 20.0
-    dt_max: float = 2e-3
+    steps_per_period: float = 7.0
+    steps_per_collision: float = 10.0
+    dt_max: float = 3e-3
     fire_dt_max: float = 1e-2
     skin: float = 0.25
     gas_packing_fraction: float = 0.45
     gas_max_height: float = 1000.0
-    gas_speed: float = 0.5
+    gas_speed: float = 0.1
     max_overlap_fraction: float = 0.5
 
     def __post_init__(self) -> None:

@@ -153,14 +153,14 @@ $defs:
       force_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "static test: max |F| / (m g)"}
       max_quench_steps: {type: integer, minimum: 1, default: 200000, description: "FIRE step budget"}
       time_step: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "fixed time step; null: adaptive"}
-      steps_per_period: {type: number, exclusiveMinimum: 0, default: 10.0, description: "adaptive: steps per fastest vibration period"}
-      steps_per_collision: {type: number, exclusiveMinimum: 0, default: 20.0, description: "adaptive: steps per hardest Hertz collision"}
-      dt_max: {type: number, exclusiveMinimum: 0, default: 2.0e-3, description: "largest dynamics step"}
+      steps_per_period: {type: number, exclusiveMinimum: 0, default: 7.0, description: "adaptive: steps per fastest vibration period"}
+      steps_per_collision: {type: number, exclusiveMinimum: 0, default: 10.0, description: "adaptive: steps per hardest Hertz collision"}
+      dt_max: {type: number, exclusiveMinimum: 0, default: 3.0e-3, description: "largest dynamics step"}
       fire_dt_max: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: "largest FIRE step; also at most a third of the settled pile's fastest vibration period"}
       skin: {type: number, exclusiveMinimum: 0, default: 0.25, description: "Verlet skin (d)"}
       gas_packing_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.45, description: "area fraction of the initial gas"}
       gas_max_height: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "tallest allowed gas region (d)"}
-      gas_speed: {type: number, minimum: 0, default: 0.5, description: "std of initial velocity components (sqrt(g d))"}
+      gas_speed: {type: number, minimum: 0, default: 0.1, description: "std of initial velocity components (sqrt(g d))"}
       max_overlap_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "blow-up guard: overlap / smallest radius"}
   analysis:
     type: object
