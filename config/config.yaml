@@ -30,16 +30,16 @@ scenarios:
     protocol: {settle_min_time: 280.0, settle_max_time: 300.0}
   polydisperse_flat_dynamics:
     # dynamics only, no quench: 1e-4 is what damped dynamics reaches in about
-    # 1100 time units (15 s a packing); 1e-6 would take several times longer
+    # 1000 time units (11 s a packing); 1e-6 would take several times longer
     realizations: 40
     protocol: {quench: false, force_tol: 1.0e-4, max_time: 3000.0}
   polydisperse_flat_fine:
     # a dynamics step a third of the default one or less: does the integration accuracy matter?
-    realizations: 100
+    realizations: 400
     protocol: {steps_per_collision: 30.0, steps_per_period: 20.0, dt_max: 1.0e-3}
   polydisperse_flat_hotgas:
     # a gas five times hotter: initial velocities of spread 0.5 instead of 0.1
-    realizations: 100
+    realizations: 400
     protocol: {gas_speed: 0.5}
 
   # Boundary experiments the study proposes (not in the default run; `snakemake experiments`):

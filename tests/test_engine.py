@@ -429,6 +429,19 @@ def test_run_dynamics_steps_by_the_collision_rule():
     assert dt == pytest.approx(hertz_tc(K_ij, meff, 1.0) / 30.0, rel=2e-5)
 
 
+def test_run_dynamics_reports_its_smallest_step():
+    """min_dt is the smallest step taken: the impact's t_c / 30 here, neither the first
+    step (the disks start beyond the skin: dt_max) nor the last."""
+    pos, vel, radius, K_ij, meff = head_on(0.4, 0.6, 1.0, gap0=0.5)
+    status, t, steps, _, last_dt, _, _, min_dt = run(pos, vel, radius, t_max=1.5, g=0.0,
+                                                     dt_max=1e-2)
+    assert status == dyn.OUT_OF_BUDGET and steps > 30
+    assert last_dt == 1e-2  # apart again: nothing bounds the step
+    assert min_dt <= hertz_tc(K_ij, meff, 1.0) / 30.0 * (1 + 2e-5)  # 3.2181 vs 3.21807
+    pos, vel, radius, *_ = head_on(0.4, 0.6, 1.0, gap0=0.1)
+    assert run(pos, vel, radius, t_max=0.1, g=0.0, fixed_dt=1e-3)[7] == 1e-3
+
+
 def test_stale_kernel_cache_is_dropped(tmp_path):
     """The cache is stamped with the hash of all engine sources and emptied when it changes."""
     from granstudy.engine import _jit
@@ -645,12 +658,12 @@ def test_run_dynamics_stop_criteria():
     """A disk dropped on the floor: DONE once KE <= ke_tol, or once static to force_tol."""
     radius = np.array([0.5])
     pos, vel = np.array([[3.0, 2.0]]), np.zeros((1, 2))
-    status, t, _, _, _, ke, _ = run(pos, vel, radius, t_max=50.0, gamma=20.0, t_min=1.0,
+    status, t, _, _, _, ke, *_ = run(pos, vel, radius, t_max=50.0, gamma=20.0, t_min=1.0,
                                     ke_tol=1e-8)
     assert status == dyn.DONE and t >= 1.0 and ke <= 1e-8
     # (a lone bouncing disk can pass ke_tol at a turning point: no claim on its overlap)
     pos, vel = np.array([[3.0, 2.0]]), np.zeros((1, 2))
-    status, t, _, _, _, _, residual = run(pos, vel, radius, t_max=50.0, gamma=20.0,
+    status, t, _, _, _, _, residual, _ = run(pos, vel, radius, t_max=50.0, gamma=20.0,
                                           force_tol=1e-6)
     assert status == dyn.DONE and residual <= 1e-6
     # m g = k sqrt(r) delta^1.5 to 1e-6: delta = eps d to (2/3) 1e-6

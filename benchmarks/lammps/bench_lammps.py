@@ -8,8 +8,13 @@ the two engines:
    packing (fixed step, no rebuild-heavy gas phase);
 2. time to a static packing under the same protocol: damped dynamics from the same
    gas until the kinetic energy per particle is below the threshold, then FIRE to
-   the same force tolerance (LAMMPS: fixed step ``--lammps-dt``, its own FIRE with
-   the damping switched off; granstudy: its adaptive step and FIRE).
+   the same force tolerance (LAMMPS: a fixed step, its own FIRE with the damping
+   switched off; granstudy: its adaptive step and FIRE).  LAMMPS's step is
+   granstudy's smallest adaptive step of that packing, the fixed step that resolves
+   every impact at least as finely (so the ratio counts what adapting the step saves,
+   not a needlessly small fixed step), and also ``--lammps-dt`` (5e-4, the step
+   LAMMPS users would pick from the stiffness: 50 steps per period of the stiffest
+   contact of a pile 2.8 times stiffer).
 
     python benchmarks/lammps/bench_lammps.py [--repeats 3] [--fixed-steps 20000]
 
@@ -73,7 +78,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--fixed-steps", type=int, default=20000)
     parser.add_argument("--lammps-dt", type=float, default=5e-4,
-                        help="LAMMPS's fixed step for the protocol (granstudy adapts its own)")
+                        help="the fixed step of the particle-steps run, and LAMMPS's second "
+                             "fixed step for the protocol (granstudy adapts its own)")
     args = parser.parse_args()
     ensure_lammps()
     scenario = gconfig.scenario(gconfig.load(args.config), args.scenario)
@@ -87,7 +93,8 @@ def main() -> None:
     lammps.write_data(tmp / "settled.data", settled.pos, np.zeros_like(settled.pos),
                       settled.radius, scenario.width, 200.0)
     speed = {"granstudy": [], "lammps": []}
-    static = {"granstudy": [], "lammps": []}
+    static = {"granstudy": [], "lammps": [], "lammps_fixed": []}
+    lammps_steps = []
     lammps_log = ""
     for rep in range(args.repeats):
         speed["granstudy"].append(n * args.fixed_steps /
@@ -103,15 +110,19 @@ def main() -> None:
         tic = time.perf_counter()
         ours = make_packing(scenario, seed)
         static["granstudy"].append(time.perf_counter() - tic)
-        script = lammps.protocol_input("gas.data", lammps.ProtocolScript(
-            k, gamma, dt_fixed, p.settle_min_time, p.settle_kinetic_energy, p.settle_max_time,
-            p.force_tol, p.max_quench_steps, p.skin), float(gas.mass.min()))
-        wall, lammps_log = lammps_run(tmp, script)
-        static["lammps"].append(wall)
+        walls = []
+        for key, dt in (("lammps", ours.log.smallest_step), ("lammps_fixed", dt_fixed)):
+            script = lammps.protocol_input("gas.data", lammps.ProtocolScript(
+                k, gamma, dt, p.settle_min_time, p.settle_kinetic_energy, p.settle_max_time,
+                p.force_tol, p.max_quench_steps, p.skin), float(gas.mass.min()))
+            wall, lammps_log = lammps_run(tmp, script)
+            static[key].append(wall)
+            walls.append(f"{wall:.2f} s at dt = {dt:.3g}")
+        lammps_steps.append(ours.log.smallest_step)
         print(f"repeat {rep}: particle-steps/s granstudy {speed['granstudy'][-1]:.3g}, LAMMPS "
               f"{speed['lammps'][-1]:.3g}; static packing granstudy {static['granstudy'][-1]:.2f} s "
-              f"({ours.log.settle_steps} + {ours.log.quench_steps} steps), LAMMPS {wall:.2f} s",
-              flush=True)
+              f"({ours.log.settle_steps} + {ours.log.quench_steps} steps, smallest step "
+              f"{ours.log.smallest_step:.3g}), LAMMPS {', '.join(walls)}", flush=True)
     shutil.rmtree(tmp, ignore_errors=True)
     med = statistics.median
     print()
@@ -120,8 +131,11 @@ def main() -> None:
     print(f"  granstudy {med(speed['granstudy']):.3g}   LAMMPS {med(speed['lammps']):.3g}   "
           f"ratio {med(speed['granstudy']) / med(speed['lammps']):.1f}x")
     print("time to a static packing (same gas, same protocol, residual <= force_tol):")
-    print(f"  granstudy {med(static['granstudy']):.2f} s   LAMMPS {med(static['lammps']):.2f} s   "
+    print(f"  granstudy {med(static['granstudy']):.2f} s   LAMMPS at granstudy's smallest step "
+          f"(median {med(lammps_steps):.3g}) {med(static['lammps']):.2f} s   "
           f"ratio {med(static['lammps']) / med(static['granstudy']):.1f}x")
+    print(f"  LAMMPS at dt = {dt_fixed:g}: {med(static['lammps_fixed']):.2f} s   "
+          f"ratio {med(static['lammps_fixed']) / med(static['granstudy']):.1f}x")
     tail = [line for line in lammps_log.splitlines() if "Stopping criterion" in line
             or "Iterations, force evaluations" in line or "Force two-norm" in line
             or line.startswith("granstudy-check")]

@@ -86,6 +86,8 @@ class RunLog:
     wall_settle: float
     wall_quench: float
     final_kinetic_energy: float
+    #: Smallest dynamics step taken (sqrt(d/g)).
+    smallest_step: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -251,7 +253,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
         t_max, ke_tol, f_tol, max_steps = proto.settle_max_time, proto.settle_kinetic_energy, 0.0, 2**62
     else:
         t_max, ke_tol, f_tol, max_steps = proto.max_time, 0.0, proto.force_tol, 2**62
-    status, t, steps, rebuilds, last_dt, ke, residual = dyn.run_dynamics(
+    status, t, steps, rebuilds, last_dt, ke, residual, min_dt = dyn.run_dynamics(
         state.pos, state.vel, state.radius, state.mass, *common, mat.damping, *arcs,
         profile.max_height, floor_z, proto.skin, fixed_dt, proto.dt_max, proto.steps_per_period,
         proto.steps_per_collision, proto.settle_min_time if proto.quench else 0.0, t_max,
@@ -297,7 +299,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
             f"scenario {scenario.name!r}, seed {seed}: the final packing is not static: residual "
             f"{res:.3g} > force_tol = {proto.force_tol:g}")
     log = RunLog(t, int(steps), int(rebuilds), settled, int(quench_steps), wall_settle,
-                 wall_quench, float(ke))
+                 wall_quench, float(ke), float(min_dt))
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(scenario, seed, profile, state.pos, state.radius, state.mass, height,
                    contacts, res, log)

@@ -120,8 +120,10 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
 
     Returns
     -------
-    status, time, steps, rebuilds, last_dt, kinetic energy per particle, residual
-        residual is the last static residual computed (nan if never).
+    status, time, steps, rebuilds, last_dt, kinetic energy per particle, residual, min_dt
+        residual is the last static residual computed (nan if never); min_dt is
+        the smallest step taken (the fixed step that would resolve this run's
+        hardest moment as finely).
     """
     n = pos.shape[0]
     force = np.zeros((n, 2))
@@ -146,9 +148,10 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
     dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
     ke = kinetic_energy(vel, mass) / n
     residual = np.nan
+    min_dt = dt
     while True:
         if t >= t_max or step >= max_steps:
-            return OUT_OF_BUDGET, t, step, rebuilds, dt, ke, residual
+            return OUT_OF_BUDGET, t, step, rebuilds, dt, ke, residual, min_dt
         # first half kick and drift, tracking the displacement since the last list build
         disp = 0.0
         half_dt = 0.5 * dt
@@ -163,8 +166,9 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             disp = max(disp, dx * dx + dz * dz)
         t += dt
         step += 1
+        min_dt = min(min_dt, dt)
         if not disp <= width * width:  # NaN, or a jump across the box in one step
-            return NOT_FINITE, t, step, rebuilds, dt, disp, residual
+            return NOT_FINITE, t, step, rebuilds, dt, disp, residual, min_dt
         if disp > half_skin_sq:
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
@@ -187,19 +191,19 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             w2 = max(w2, stiff[i] * inv_mass[i])
         ke = 0.5 * ke_sum / n
         if not np.isfinite(ke) or not np.isfinite(zlow):
-            return NOT_FINITE, t, step, rebuilds, dt, ke, residual
+            return NOT_FINITE, t, step, rebuilds, dt, ke, residual, min_dt
         if max_ov > overlap_limit:
-            return OVERLAP_BLOWUP, t, step, rebuilds, dt, max_ov, residual
+            return OVERLAP_BLOWUP, t, step, rebuilds, dt, max_ov, residual, min_dt
         if zlow < floor_z:
-            return ESCAPED, t, step, rebuilds, dt, zlow, residual
+            return ESCAPED, t, step, rebuilds, dt, zlow, residual, min_dt
         if t >= t_min:
             if ke_tol > 0.0 and ke <= ke_tol:
-                return DONE, t, step, rebuilds, dt, ke, residual
+                return DONE, t, step, rebuilds, dt, ke, residual, min_dt
             if force_tol > 0.0 and step % check_every == 0:
                 compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
                                pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
                                arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff)
                 residual = max_residual(scratch, mass, g)
                 if residual <= force_tol:
-                    return DONE, t, step, rebuilds, dt, ke, residual
+                    return DONE, t, step, rebuilds, dt, ke, residual, min_dt
         dt = step_from_bounds(w2, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
