@@ -3,7 +3,8 @@
 On the settled pile of one polydisperse_flat packing (N = 1180, seed 0), one core,
 medians of ``--repeats`` timings:
 
-- ``compute_forces`` (pair loop, bottom, gravity) per call, and per listed pair;
+- ``compute_forces`` (pair loop, bottom, gravity) per call, and per listed pair,
+  with damping and the adaptive step's bounds and without (FIRE's forces);
 - ``build_pairs`` (cell sort and Verlet list) per call;
 - one damped step at a fixed dt (kicks, drift, forces, step bookkeeping), from a
   fixed run of ``--steps`` steps;
@@ -65,10 +66,13 @@ def main() -> None:
                                               mat.stiffness, pair_idx, pair_par)
     force, stiff = np.zeros((n, 2)), np.zeros(n)
 
-    def forces():
+    def forces(gamma=mat.damping, bounds=True):
         compute_forces(pos, vel, packing.radius, packing.mass, sc.width, G, mat.stiffness,
-                       mat.damping, pair_idx, pair_par, n_pairs, *arcs,
-                       packing.profile.max_height, p.skin, force, stiff)
+                       gamma, pair_idx, pair_par, n_pairs, *arcs,
+                       packing.profile.max_height, p.skin, force, stiff, bounds)
+
+    def static_forces():  # FIRE's and the residual's: no damping, no step bounds
+        forces(0.0, False)
 
     def build():
         build_pairs(pos, packing.radius, packing.mass, sc.width, p.skin, mat.stiffness,
@@ -87,7 +91,8 @@ def main() -> None:
             0.0, 50, 1.0, args.steps)
         assert steps == args.steps, (status, steps)
 
-    forces(), build(), fixed_run()  # compile / load the JIT cache
+    forces(), static_forces(), build(), fixed_run()  # compile / load the JIT cache
+    t_static = median_seconds(static_forces, 2000, args.repeats)
     t_forces = median_seconds(forces, 2000, args.repeats)
     t_build = median_seconds(build, 300, args.repeats)
     t_step = median_seconds(fixed_run, 1, args.repeats) / args.steps
@@ -100,6 +105,8 @@ def main() -> None:
           f"({int(np.sum(stiff > 0))} particles in contact), one core")
     print(f"compute_forces per call (from Python): {t_forces * 1e6:.1f} us "
           f"= {t_forces / n_pairs * 1e9:.2f} ns per listed pair")
+    print(f"  static (no damping, no step bounds): {t_static * 1e6:.1f} us "
+          f"= {t_static / n_pairs * 1e9:.2f} ns per listed pair")
     print(f"build_pairs per call (from Python):    {t_build * 1e6:.1f} us")
     print(f"one damped step, fixed dt = {dt:g}:    {t_step * 1e6:.1f} us "
           f"= {t_step / n * 1e9:.1f} ns per particle-step")

@@ -54,7 +54,7 @@ def pairs(pos, radius, width, skin, capacity=None):
     return n, idx[:n], par[:n]
 
 
-def forces(pos, vel, radius, width, g, gamma, profile, skin=SKIN):
+def forces(pos, vel, radius, width, g, gamma, profile, skin=SKIN, bounds=True):
     """compute_forces with a fresh pair list: (force, stiff, max_overlap, qmax)."""
     mass = disk_mass(radius)
     n, idx, par = pairs(pos, radius, width, skin)
@@ -62,7 +62,7 @@ def forces(pos, vel, radius, width, g, gamma, profile, skin=SKIN):
     stiff = np.zeros(len(radius))
     max_ov, qmax = compute_forces(pos, vel, radius, mass, float(width), float(g), K,
                                   float(gamma), idx, par, n, *bottom_arrays(profile),
-                                  profile.max_height, float(skin), force, stiff)
+                                  profile.max_height, float(skin), force, stiff, bounds)
     return force, stiff, max_ov, qmax
 
 
@@ -223,6 +223,12 @@ def test_compute_forces_equals_naive_sum(disks, rng, name, gamma):
     assert max_ov == pytest.approx(want_ov, rel=1e-14)
     if gamma > 0:
         assert n_clipped >= 1, "the damped case should exercise the zero clip"
+    # without the step bounds: the same forces bit for bit, and no stiffness or q
+    force_nb, stiff_nb, max_ov_nb, qmax_nb = forces(pos, vel, radius, WIDTH, G, gamma, profile,
+                                                    bounds=False)
+    np.testing.assert_array_equal(force_nb, force)
+    assert max_ov_nb == max_ov
+    assert not stiff_nb.any() and qmax_nb == 0.0
 
 
 @pytest.mark.parametrize("name", ["flat", "arcs"])

@@ -71,7 +71,7 @@ def fastest_period(pos, radius, mass, width, g, stiffness,
                                               pair_idx, pair_par)
     compute_forces(work, np.zeros((n, 2)), radius, mass, width, g, stiffness, 0.0,
                    pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius, arc_half,
-                   arc_sense, bottom_top, skin, force, stiff)
+                   arc_sense, bottom_top, skin, force, stiff, True)
     w2 = 0.0
     for i in range(n):
         w2 = max(w2, stiff[i] / mass[i])
@@ -140,9 +140,11 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
     inv_mass = 1.0 / mass  # multiplications in the loops below, not divisions
     rebuilds = 1
     half_skin_sq = (0.5 * skin) ** 2
+    adaptive = not fixed_dt > 0.0  # only the adaptive step needs stiff and qmax
     max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                                   pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                  arc_half, arc_sense, bottom_top, skin, force, stiff)
+                                  arc_half, arc_sense, bottom_top, skin, force, stiff,
+                                  adaptive)
     t = 0.0
     step = 0
     dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
@@ -177,7 +179,8 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             rebuilds += 1
         max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                                       pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                      arc_half, arc_sense, bottom_top, skin, force, stiff)
+                                      arc_half, arc_sense, bottom_top, skin, force, stiff,
+                                      adaptive)
         # second half kick, with what the checks and the next step need
         ke_sum = 0.0
         zlow = np.inf
@@ -202,7 +205,8 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             if force_tol > 0.0 and step % check_every == 0:
                 compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
                                pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                               arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff)
+                               arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff,
+                               False)
                 residual = max_residual(scratch, mass, g)
                 if residual <= force_tol:
                     return DONE, t, step, rebuilds, dt, ke, residual, min_dt

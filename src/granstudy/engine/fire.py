@@ -66,7 +66,7 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
     inv_weight_sq = inv_mass * inv_mass / (g * g)  # 1 / (m_i g)^2, for the residual
     compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0, pair_idx, pair_par,
                    n_pairs, arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top,
-                   skin, force, stiff)
+                   skin, force, stiff, False)
     dt = dt_start
     dt_min = DT_MIN_FRACTION * dt_start
     alpha = ALPHA_START
@@ -126,7 +126,8 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             ref[:, :] = pos
         max_ov, _ = compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
                                    pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                   arc_half, arc_sense, bottom_top, skin, force, stiff)
+                                   arc_half, arc_sense, bottom_top, skin, force, stiff,
+                                   False)
         if max_ov > overlap_limit:
             return OVERLAP_BLOWUP, step, max_ov
         residual, power = _measure(force, vel, inv_weight_sq)

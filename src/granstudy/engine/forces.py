@@ -59,10 +59,37 @@ def _bottom_contact(x, z, r, width, k, cx, cz, R, half, sense):
 
 
 @jit
+def _pair_overlap(p, pos, pair_idx, pair_par, width, half_w):
+    """Listed pair p: (i, j, dx, dz, overlap >= 0, K, sqrt(overlap), 1 / distance).
+
+    The indices are read as unsigned: numba then skips the negative-index
+    wraparound of every array access they make (8 % of the force loop).
+    """
+    i = np.uintp(pair_idx[p, 0])
+    j = np.uintp(pair_idx[p, 1])
+    dx = pos[i, 0] - pos[j, 0]
+    dx = dx - width if dx > half_w else dx
+    dx = dx + width if dx < -half_w else dx
+    dz = pos[i, 1] - pos[j, 1]
+    d = np.sqrt(dx * dx + dz * dz)
+    overlap = max(pair_par[p, 2] - d, 0.0)
+    return i, j, dx, dz, overlap, pair_par[p, 0], np.sqrt(overlap), 1.0 / d
+
+
+@jit
+def _push(force, i, j, fn_over_d, dx, dz):
+    """Add the pair force F_n along (dx, dz) / d to i and its opposite to j."""
+    force[i, 0] += fn_over_d * dx
+    force[i, 1] += fn_over_d * dz
+    force[j, 0] -= fn_over_d * dx
+    force[j, 1] -= fn_over_d * dz
+
+
+@jit
 def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                    pair_idx, pair_par, n_pairs,
                    arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
-                   force, stiff):
+                   force, stiff, bounds):
     """Total force on every particle (contacts, bottom, gravity).
 
     Parameters
@@ -83,14 +110,20 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
     force : float64 (N, 2)
         Output: total force (m0 g).
     stiff : float64 (N,)
-        Output: summed contact stiffness dF/d(delta) of each particle.
+        Output: summed contact stiffness dF/d(delta) of each particle (zeros
+        unless ``bounds``).
+    bounds : bool
+        Compute ``stiff`` and ``qmax``, which only the adaptive step needs.  FIRE,
+        the static residual and fixed-step runs leave them out: without them and
+        without damping the pair loop takes a third less time.
 
     Returns
     -------
     max_overlap : float
         Largest overlap of any contact (d).
     qmax : float
-        Largest collision constant q of any approaching pair (see module doc).
+        Largest collision constant q of any approaching pair (see module doc; 0
+        unless ``bounds``).
     """
     n = pos.shape[0]
     half_w = 0.5 * width
@@ -100,38 +133,40 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
         stiff[i] = 0.0
     max_overlap = 0.0
     qmax = 0.0
-    # Branch-free pair loop: which pairs touch and which approach changes from
+    # Branch-free pair loops: which pairs touch and which approach changes from
     # step to step, and mispredicted branches cost more than the arithmetic.  A
-    # pair out of contact has overlap 0 and adds exact zeros.  The indices are
-    # read as unsigned: numba then skips the negative-index wraparound of every
-    # one of the twelve array accesses they make (8 % of the loop).
-    for p in range(n_pairs):
-        i = np.uintp(pair_idx[p, 0])
-        j = np.uintp(pair_idx[p, 1])
-        dx = pos[i, 0] - pos[j, 0]
-        dx = dx - width if dx > half_w else dx
-        dx = dx + width if dx < -half_w else dx
-        dz = pos[i, 1] - pos[j, 1]
-        dvx = vel[i, 0] - vel[j, 0]
-        dvz = vel[i, 1] - vel[j, 1]
-        d = np.sqrt(dx * dx + dz * dz)
-        overlap = max(pair_par[p, 2] - d, 0.0)
-        kk = pair_par[p, 0]
-        sq = np.sqrt(overlap)
-        inv_d = 1.0 / d
-        approach = dvx * dx + dvz * dz  # |d| times the normal relative speed v_n
-        damp = gamma * pair_par[p, 1] * approach * inv_d if overlap > 0.0 else 0.0
-        fn_over_d = max(kk * overlap * sq - damp, 0.0) * inv_d
-        force[i, 0] += fn_over_d * dx
-        force[i, 1] += fn_over_d * dz
-        force[j, 0] -= fn_over_d * dx
-        force[j, 1] -= fn_over_d * dz
-        kl = 1.5 * kk * sq
-        stiff[i] += kl
-        stiff[j] += kl
-        max_overlap = max(max_overlap, overlap)
-        q = (dvx * dvx + dvz * dvz) * pair_par[p, 3]
-        qmax = max(qmax, q if approach < 0.0 else 0.0)
+    # pair out of contact has overlap 0 and adds exact zeros.  One loop for each
+    # kind of call: velocities, damping and the step bounds cost a third of the
+    # loop, and tests on the flags inside it would slow the full loop down by 6 %.
+    if bounds:
+        for p in range(n_pairs):
+            i, j, dx, dz, overlap, kk, sq, inv_d = _pair_overlap(p, pos, pair_idx, pair_par,
+                                                                 width, half_w)
+            dvx = vel[i, 0] - vel[j, 0]
+            dvz = vel[i, 1] - vel[j, 1]
+            approach = dvx * dx + dvz * dz  # |d| times the normal relative speed v_n
+            damp = gamma * pair_par[p, 1] * approach * inv_d if overlap > 0.0 else 0.0
+            _push(force, i, j, max(kk * overlap * sq - damp, 0.0) * inv_d, dx, dz)
+            kl = 1.5 * kk * sq
+            stiff[i] += kl
+            stiff[j] += kl
+            max_overlap = max(max_overlap, overlap)
+            q = (dvx * dvx + dvz * dvz) * pair_par[p, 3]
+            qmax = max(qmax, q if approach < 0.0 else 0.0)
+    elif gamma != 0.0:
+        for p in range(n_pairs):
+            i, j, dx, dz, overlap, kk, sq, inv_d = _pair_overlap(p, pos, pair_idx, pair_par,
+                                                                 width, half_w)
+            approach = (vel[i, 0] - vel[j, 0]) * dx + (vel[i, 1] - vel[j, 1]) * dz
+            damp = gamma * pair_par[p, 1] * approach * inv_d if overlap > 0.0 else 0.0
+            _push(force, i, j, max(kk * overlap * sq - damp, 0.0) * inv_d, dx, dz)
+            max_overlap = max(max_overlap, overlap)
+    else:
+        for p in range(n_pairs):
+            i, j, dx, dz, overlap, kk, sq, inv_d = _pair_overlap(p, pos, pair_idx, pair_par,
+                                                                 width, half_w)
+            _push(force, i, j, kk * overlap * sq * inv_d, dx, dz)
+            max_overlap = max(max_overlap, overlap)
     n_arcs = arc_cx.shape[0]
     for i in range(n):
         r = radius[i]
@@ -148,10 +183,11 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                 fn = kk * overlap * sq - gamma * mass[i] * vz
                 if fn > 0.0:
                     force[i, 1] += fn
-                stiff[i] += 1.5 * kk * sq
+                if bounds:
+                    stiff[i] += 1.5 * kk * sq
                 if overlap > max_overlap:
                     max_overlap = overlap
-            if vz < 0.0:
+            if bounds and vz < 0.0:
                 q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
                 if q > qmax:
                     qmax = q
@@ -169,10 +205,11 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
                 if fn > 0.0:
                     force[i, 0] += fn * nx
                     force[i, 1] += fn * nz
-                stiff[i] += 1.5 * kk * sq
+                if bounds:
+                    stiff[i] += 1.5 * kk * sq
                 if overlap > max_overlap:
                     max_overlap = overlap
-            if vn < 0.0 and overlap > -skin:
+            if bounds and vn < 0.0 and overlap > -skin:
                 q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
                 if q > qmax:
                     qmax = q
