@@ -23,7 +23,7 @@ scenarios:
     bottom: {shape: arcs, arc_radius: 20.0}
 
   # Protocol sensitivity (not in the default run; `snakemake protocol_table`):
-  # the default protocol quenches once the pile has formed (about 20-25 time units).
+  # the default protocol quenches once the pile has formed (about 17-18 time units).
   polydisperse_flat_long:
     # ten times more damped dynamics before the quench
     realizations: 40

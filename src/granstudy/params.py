@@ -204,7 +204,13 @@ class Protocol:
         Damped dynamics runs at least this long before the quench (sqrt(d/g)).
     settle_kinetic_energy : float
         The pile counts as formed once the mean kinetic energy per particle is
-        below this (m0 g d); then the quench starts.
+        below this (m0 g d); then the quench starts.  0.05 is reached about 7
+        time units (a quarter of the settle's steps) sooner than 0.01 on the
+        reference piles, when only a few grains still bounce on the surface; FIRE
+        then needs ~1 500 more of its cheaper steps to land them: 10 % less time
+        per packing.  The protocol-sensitivity table compares it with ten times
+        more damped dynamics (``polydisperse_flat_long``); far hotter starts
+        (0.1 and more) leave FIRE minutes-long tails.
     settle_max_time : float
         With quench: the quench starts at the latest after this time, formed or not.
     max_time : float
@@ -254,7 +260,7 @@ class Protocol:
 
     quench: bool = True
     settle_min_time: float = 5.0
-    settle_kinetic_energy: float = 1e-2
+    settle_kinetic_energy: float = 5e-2
     settle_max_time: float = 100.0
     max_time: float = 2000.0
     force_tol: float = 1e-9

@@ -147,7 +147,7 @@ $defs:
     properties:
       quench: {type: boolean, default: true, description: "FIRE quench after settling; false: dynamics only"}
       settle_min_time: {type: number, exclusiveMinimum: 0, default: 5.0, description: "least settling time (sqrt(d/g))"}
-      settle_kinetic_energy: {type: number, exclusiveMinimum: 0, default: 1.0e-2, description: "settled once KE per particle < this (m0 g d)"}
+      settle_kinetic_energy: {type: number, exclusiveMinimum: 0, default: 5.0e-2, description: "settled once KE per particle < this (m0 g d)"}
       settle_max_time: {type: number, exclusiveMinimum: 0, default: 100.0, description: "quench at the latest after this time"}
       max_time: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "dynamics only: time budget to reach force_tol"}
       force_tol: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "static test: max |F| / (m g)"}
