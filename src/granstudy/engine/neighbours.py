@@ -106,7 +106,8 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
         c = cell_of[order[s]]
         a0 = c % ncx
         row0 = c - a0
-        for row in range(max(row0 - ncx, 0), min(row0 + 2 * ncx, n_cells), ncx):
+        # pairs (s, t > s) only: the row below holds lower slots, so this row and the next
+        for row in range(row0, min(row0 + 2 * ncx, n_cells), ncx):
             # the three cells a0 - 1, a0, a0 + 1 of this row, as one or two slot ranges
             if ncx == 1:
                 lo1, hi1, lo2, hi2 = start[row], start[row + 1], 0, 0
@@ -126,15 +127,20 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
                     dx = dx + width if dx < -half else dx
                     dz = zs[s] - zs[t]
                     reach = rs[s] + rs[t] + skin
-                    # branch-free: always write, keep the entry only if the pair is near
+                    # branch-free: always write the slots, keep them only if the pair
+                    # is near (and name the particles afterwards, for the kept ones)
                     slot = np.uintp(min(count, last))
-                    pair_idx[slot, 0] = min(order[s], order[t])
-                    pair_idx[slot, 1] = max(order[s], order[t])
+                    pair_idx[slot, 0] = s
+                    pair_idx[slot, 1] = t
                     count += dx * dx + dz * dz < reach * reach
     if count <= last:  # else the caller grows the arrays and calls again
         for p in range(count):
-            i = pair_idx[p, 0]
-            j = pair_idx[p, 1]
+            a = order[pair_idx[p, 0]]
+            b = order[pair_idx[p, 1]]
+            i = min(a, b)
+            j = max(a, b)
+            pair_idx[p, 0] = i
+            pair_idx[p, 1] = j
             reff = radius[i] * radius[j] / (radius[i] + radius[j])
             meff = mass[i] * mass[j] / (mass[i] + mass[j])
             kk = stiffness * np.sqrt(reff)
