@@ -10,7 +10,8 @@ separate), m_eff = m_i m_j / (m_i + m_j) (the disk's own mass at the bottom) and
 R_eff = r_i r_j / (r_i + r_j) (r for a flat bottom, r R / (R + r) on a convex arc,
 r R / (R - r) on a concave one).  The total force is never attractive.
 
-Besides the forces, each evaluation returns what the adaptive time step needs:
+Besides the forces, an evaluation asked for them (``bounds``) returns what the
+adaptive time step needs:
 
 - per particle, the summed contact stiffness dF/d(delta) = 1.5 K sqrt(delta),
   whose largest ratio to the mass sets the fastest vibration;
