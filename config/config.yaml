@@ -25,7 +25,7 @@ scenarios:
   # Protocol sensitivity (not in the default run; `snakemake protocol_table`):
   # the default protocol quenches once the pile has formed (about 17-18 time units).
   polydisperse_flat_long:
-    # ten times more damped dynamics before the quench
+    # 280 time units of damped dynamics before the quench, 15 times the default
     realizations: 40
     protocol: {settle_min_time: 280.0, settle_max_time: 300.0}
   polydisperse_flat_dynamics:

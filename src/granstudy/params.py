@@ -207,10 +207,10 @@ class Protocol:
         below this (m0 g d); then the quench starts.  0.05 is reached about 7
         time units (a quarter of the settle's steps) sooner than 0.01 on the
         reference piles, when only a few grains still bounce on the surface; FIRE
-        then needs ~1 500 more of its cheaper steps to land them: 10 % less time
-        per packing.  The protocol-sensitivity table compares it with ten times
-        more damped dynamics (``polydisperse_flat_long``); far hotter starts
-        (0.1 and more) leave FIRE minutes-long tails.
+        then needs ~1 900 more of its cheaper steps to land them: 10 % less time
+        per packing.  The protocol-sensitivity table compares it with 15 times
+        more damped dynamics (``polydisperse_flat_long``).  Hotter starts (0.1 and
+        more) give FIRE tails of seconds (36 000-160 000 steps in 15 seeds).
     settle_max_time : float
         With quench: the quench starts at the latest after this time, formed or not.
     max_time : float
