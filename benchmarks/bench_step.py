@@ -30,7 +30,7 @@ import numpy as np  # noqa: E402
 from granstudy import config as gconfig  # noqa: E402
 from granstudy.engine import dynamics as dyn  # noqa: E402
 from granstudy.engine.forces import compute_forces  # noqa: E402
-from granstudy.engine.neighbours import build_pairs  # noqa: E402
+from granstudy.engine.neighbours import build_pairs, near_bottom  # noqa: E402
 from granstudy.packing import bottom_arrays, make_packing  # noqa: E402
 from granstudy.params import G  # noqa: E402
 
@@ -65,10 +65,12 @@ def main() -> None:
     n_pairs, pair_idx, pair_par = build_pairs(pos, packing.radius, packing.mass, sc.width, p.skin,
                                               mat.stiffness, pair_idx, pair_par)
     force, stiff = np.zeros((n, 2)), np.zeros(n)
+    low = np.empty(n, dtype=np.int64)
+    n_low = near_bottom(pos, packing.radius, packing.profile.max_height, p.skin, low)
 
     def forces(gamma=mat.damping, bounds=True):
         compute_forces(pos, vel, packing.radius, packing.mass, sc.width, G, mat.stiffness,
-                       gamma, pair_idx, pair_par, n_pairs, *arcs,
+                       gamma, pair_idx, pair_par, n_pairs, low, n_low, *arcs,
                        packing.profile.max_height, p.skin, force, stiff, bounds)
 
     def static_forces():  # FIRE's and the residual's: no damping, no step bounds

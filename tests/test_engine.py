@@ -19,7 +19,7 @@ from granstudy.engine.contacts import contact_list
 from granstudy.engine.fire import run_fire
 from granstudy.engine.forces import compute_forces, max_residual, potential_energy
 from granstudy.engine.gas import place_disks
-from granstudy.engine.neighbours import build_pairs, wrap_x
+from granstudy.engine.neighbours import build_pairs, near_bottom, wrap_x
 from granstudy.geometry import BottomProfile
 from granstudy.packing import bottom_arrays, disk_mass
 from granstudy.params import G, Arc, Bottom, Material, Protocol
@@ -60,8 +60,10 @@ def forces(pos, vel, radius, width, g, gamma, profile, skin=SKIN, bounds=True):
     n, idx, par = pairs(pos, radius, width, skin)
     force = np.zeros_like(pos)
     stiff = np.zeros(len(radius))
+    low = np.empty(len(radius), dtype=np.int64)
+    n_low = near_bottom(pos, radius, profile.max_height, float(skin), low)
     max_ov, qmax = compute_forces(pos, vel, radius, mass, float(width), float(g), K,
-                                  float(gamma), idx, par, n, *bottom_arrays(profile),
+                                  float(gamma), idx, par, n, low, n_low, *bottom_arrays(profile),
                                   profile.max_height, float(skin), force, stiff, bounds)
     return force, stiff, max_ov, qmax
 
@@ -162,6 +164,34 @@ def test_build_pairs_three_cells_wide(disks):
     pos, radius = disks(30, width, 0.0, 6.0)
     _, idx, _ = pairs(pos, radius, width, skin)
     assert sorted(map(tuple, idx)) == naive.pairs_within(pos, radius, width, skin)
+
+
+@pytest.mark.parametrize("move", ["down", "random"])
+@pytest.mark.parametrize("name", PROFILES)
+def test_lists_stay_valid_for_half_a_skin(disks, rng, name, move):
+    """near_bottom lists the disks within 1.5 skin of the bottom's top; after every disk
+    has moved by just under skin / 2, the old pair and bottom lists give the forces
+    (with the step bounds) of fresh ones."""
+    profile = profile_of(PROFILES[name])
+    pos, radius = disks(150, WIDTH, profile.min_height - 0.2, 15.0)
+    vel = rng.normal(0.0, 3.0, pos.shape)
+    n, idx, par = pairs(pos, radius, WIDTH, SKIN)
+    low = np.empty(len(radius), dtype=np.int64)
+    n_low = near_bottom(pos, radius, profile.max_height, SKIN, low)
+    np.testing.assert_array_equal(
+        low[:n_low], np.flatnonzero(pos[:, 1] - radius - profile.max_height <= 1.5 * SKIN))
+    step = np.tile([0.0, -1.0], (len(radius), 1)) if move == "down" else rng.normal(size=pos.shape)
+    moved = pos + 0.499 * SKIN * step / np.linalg.norm(step, axis=1)[:, None]
+    wrap_x(moved, WIDTH)
+    force, stiff = np.zeros_like(pos), np.zeros(len(radius))
+    max_ov, _ = compute_forces(moved, vel, radius, disk_mass(radius), WIDTH, G, K, 20.0, idx,
+                               par, n, low, n_low, *bottom_arrays(profile), profile.max_height,
+                               SKIN, force, stiff, True)
+    want, want_stiff, want_ov, _ = forces(moved, vel, radius, WIDTH, G, 20.0, profile)
+    assert want_ov > 0 and want_stiff.any()
+    np.testing.assert_allclose(force, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(stiff, want_stiff, rtol=1e-12)
+    assert max_ov == want_ov
 
 
 @pytest.mark.parametrize("name", PROFILES)

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._jit import jit
 from .forces import compute_forces, max_residual
-from .neighbours import build_pairs, wrap_x
+from .neighbours import build_pairs, near_bottom, wrap_x
 
 #: Hertz contact duration t_c = HERTZ_TC (m_eff / K)^(2/5) v^(-1/5) (Johnson, Contact Mechanics).
 HERTZ_TC = 3.2181
@@ -69,9 +69,11 @@ def fastest_period(pos, radius, mass, width, g, stiffness,
     wrap_x(work, width)
     n_pairs, pair_idx, pair_par = build_pairs(work, radius, mass, width, skin, stiffness,
                                               pair_idx, pair_par)
+    bottom_idx = np.empty(n, dtype=np.int64)
+    n_bottom = near_bottom(work, radius, bottom_top, skin, bottom_idx)
     compute_forces(work, np.zeros((n, 2)), radius, mass, width, g, stiffness, 0.0,
-                   pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius, arc_half,
-                   arc_sense, bottom_top, skin, force, stiff, True)
+                   pair_idx, pair_par, n_pairs, bottom_idx, n_bottom, arc_cx, arc_cz,
+                   arc_radius, arc_half, arc_sense, bottom_top, skin, force, stiff, True)
     w2 = 0.0
     for i in range(n):
         w2 = max(w2, stiff[i] / mass[i])
@@ -136,15 +138,17 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
     wrap_x(pos, width)
     n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
                                               pair_idx, pair_par)
+    bottom_idx = np.empty(n, dtype=np.int64)
+    n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
     ref = pos.copy()
     inv_mass = 1.0 / mass  # multiplications in the loops below, not divisions
     rebuilds = 1
     half_skin_sq = (0.5 * skin) ** 2
     adaptive = not fixed_dt > 0.0  # only the adaptive step needs stiff and qmax
     max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
-                                  pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                  arc_half, arc_sense, bottom_top, skin, force, stiff,
-                                  adaptive)
+                                  pair_idx, pair_par, n_pairs, bottom_idx, n_bottom,
+                                  arc_cx, arc_cz, arc_radius, arc_half, arc_sense,
+                                  bottom_top, skin, force, stiff, adaptive)
     t = 0.0
     step = 0
     dt = choose_dt(stiff, mass, qmax, fixed_dt, dt_max, steps_per_period, steps_per_collision)
@@ -175,12 +179,13 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
                                                       stiffness, pair_idx, pair_par)
+            n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
             ref[:, :] = pos
             rebuilds += 1
         max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
-                                      pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                      arc_half, arc_sense, bottom_top, skin, force, stiff,
-                                      adaptive)
+                                      pair_idx, pair_par, n_pairs, bottom_idx, n_bottom,
+                                      arc_cx, arc_cz, arc_radius, arc_half, arc_sense,
+                                      bottom_top, skin, force, stiff, adaptive)
         # second half kick, with what the checks and the next step need
         ke_sum = 0.0
         zlow = np.inf
@@ -204,9 +209,9 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
                 return DONE, t, step, rebuilds, dt, ke, residual, min_dt
             if force_tol > 0.0 and step % check_every == 0:
                 compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
-                               pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                               arc_half, arc_sense, bottom_top, skin, scratch, scratch_stiff,
-                               False)
+                               pair_idx, pair_par, n_pairs, bottom_idx, n_bottom, arc_cx,
+                               arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
+                               scratch, scratch_stiff, False)
                 residual = max_residual(scratch, mass, g)
                 if residual <= force_tol:
                     return DONE, t, step, rebuilds, dt, ke, residual, min_dt

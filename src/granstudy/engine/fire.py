@@ -15,7 +15,7 @@ import numpy as np
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP
 from .forces import compute_forces
-from .neighbours import build_pairs, wrap_x
+from .neighbours import build_pairs, near_bottom, wrap_x
 
 N_DELAY = 20
 F_INC = 1.1
@@ -60,13 +60,15 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
     wrap_x(pos, width)
     n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
                                               pair_idx, pair_par)
+    bottom_idx = np.empty(n, dtype=np.int64)
+    n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
     ref = pos.copy()
     half_skin_sq = (0.5 * skin) ** 2
     inv_mass = 1.0 / mass
     inv_weight_sq = inv_mass * inv_mass / (g * g)  # 1 / (m_i g)^2, for the residual
     compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0, pair_idx, pair_par,
-                   n_pairs, arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top,
-                   skin, force, stiff, False)
+                   n_pairs, bottom_idx, n_bottom, arc_cx, arc_cz, arc_radius, arc_half,
+                   arc_sense, bottom_top, skin, force, stiff, False)
     dt = dt_start
     dt_min = DT_MIN_FRACTION * dt_start
     alpha = ALPHA_START
@@ -123,11 +125,12 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             wrap_x(pos, width)
             n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
                                                       stiffness, pair_idx, pair_par)
+            n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
             ref[:, :] = pos
         max_ov, _ = compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
-                                   pair_idx, pair_par, n_pairs, arc_cx, arc_cz, arc_radius,
-                                   arc_half, arc_sense, bottom_top, skin, force, stiff,
-                                   False)
+                                   pair_idx, pair_par, n_pairs, bottom_idx, n_bottom, arc_cx,
+                                   arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
+                                   force, stiff, False)
         if max_ov > overlap_limit:
             return OVERLAP_BLOWUP, step, max_ov
         residual, power = _measure(force, vel, inv_weight_sq)

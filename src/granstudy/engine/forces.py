@@ -88,7 +88,7 @@ def _push(force, i, j, fn_over_d, dx, dz):
 
 @jit
 def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
-                   pair_idx, pair_par, n_pairs,
+                   pair_idx, pair_par, n_pairs, bottom_idx, n_bottom,
                    arc_cx, arc_cz, arc_radius, arc_half, arc_sense, bottom_top, skin,
                    force, stiff, bounds):
     """Total force on every particle (contacts, bottom, gravity).
@@ -102,6 +102,8 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
         Period W, gravity, Hertz k, damping gamma (0 for static forces).
     pair_idx, pair_par, n_pairs
         The Verlet list (see :mod:`.neighbours`).
+    bottom_idx, n_bottom
+        The particles that may touch the bottom (:func:`.neighbours.near_bottom`).
     arc_cx, arc_cz, arc_radius, arc_half, arc_sense : (n_arcs,)
         Bottom profile; n_arcs = 0 is the flat bottom z = 0.
     bottom_top : float
@@ -169,7 +171,8 @@ def compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,
             _push(force, i, j, kk * overlap * sq * inv_d, dx, dz)
             max_overlap = max(max_overlap, overlap)
     n_arcs = arc_cx.shape[0]
-    for i in range(n):
+    for b in range(n_bottom):
+        i = bottom_idx[b]
         r = radius[i]
         gap_top = pos[i, 1] - r - bottom_top
         if gap_top > skin:

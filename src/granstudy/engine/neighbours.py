@@ -2,7 +2,9 @@
 
 A pair (i, j) enters the list when its minimum-image distance is below
 r_i + r_j + skin.  The list stays valid until some particle has moved more than
-skin / 2 since it was built (then no unlisted pair can touch).
+skin / 2 since it was built (then no unlisted pair can touch).  The bottom has a
+list of its own, of the particles that can come within ``skin`` of it while the
+pair list is valid (:func:`near_bottom`).
 """
 
 import numpy as np
@@ -149,6 +151,25 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
             pair_par[p, 1] = meff
             pair_par[p, 2] = radius[i] + radius[j]
             pair_par[p, 3] = km2 * km2
+    return count
+
+
+@jit
+def near_bottom(pos, radius, bottom_top, skin, out):
+    """Write into ``out`` the particles that may come within ``skin`` of the bottom; return how many.
+
+    Those whose lowest point is within 1.5 skin of the profile's highest point
+    ``bottom_top``: until the next build no particle moves more than skin / 2, so
+    every other one stays more than ``skin`` above the bottom, where the force
+    loop skips it anyway.  In increasing index order; ``out`` is int64 (N,).
+    (Scanning all N particles for the bottom in every force evaluation cost 6 %
+    of a FIRE step.)
+    """
+    reach = 1.5 * skin
+    count = 0
+    for i in range(pos.shape[0]):
+        out[count] = i  # branch-free: always write, keep it if near
+        count += pos[i, 1] - radius[i] - bottom_top <= reach
     return count
 
 
