@@ -210,7 +210,8 @@ class Protocol:
         then needs ~1 900 more of its cheaper steps to land them: 10 % less time
         per packing.  The protocol-sensitivity table compares it with 15 times
         more damped dynamics (``polydisperse_flat_long``).  Hotter starts (0.1 and
-        more) give FIRE tails of seconds (36 000-160 000 steps in 15 seeds).
+        more) give FIRE tails of seconds (up to 3.4 s and 4.7 s a packing at 0.1
+        and 0.15, in 15 seeds).
     settle_max_time : float
         With quench: the quench starts at the latest after this time, formed or not.
     max_time : float
