@@ -17,7 +17,7 @@ import numpy as np
 
 from ._jit import jit
 from .forces import compute_forces, max_residual
-from .neighbours import build_pairs, near_bottom, wrap_x
+from .neighbours import build_lists, wrap_x
 
 #: Hertz contact duration t_c = HERTZ_TC (m_eff / K)^(2/5) v^(-1/5) (Johnson, Contact Mechanics).
 HERTZ_TC = 3.2181
@@ -67,10 +67,10 @@ def fastest_period(pos, radius, mass, width, g, stiffness,
     pair_par = np.empty((8 * n, 4))
     work = pos.copy()
     wrap_x(work, width)
-    n_pairs, pair_idx, pair_par = build_pairs(work, radius, mass, width, skin, stiffness,
-                                              pair_idx, pair_par)
     bottom_idx = np.empty(n, dtype=np.int64)
-    n_bottom = near_bottom(work, radius, bottom_top, skin, bottom_idx)
+    n_pairs, pair_idx, pair_par, n_bottom = build_lists(work, radius, mass, width, skin,
+                                                        stiffness, bottom_top, pair_idx,
+                                                        pair_par, bottom_idx)
     compute_forces(work, np.zeros((n, 2)), radius, mass, width, g, stiffness, 0.0,
                    pair_idx, pair_par, n_pairs, bottom_idx, n_bottom, arc_cx, arc_cz,
                    arc_radius, arc_half, arc_sense, bottom_top, skin, force, stiff, True)
@@ -136,10 +136,10 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
     pair_idx = np.empty((cap, 2), dtype=np.int64)
     pair_par = np.empty((cap, 4))
     wrap_x(pos, width)
-    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
-                                              pair_idx, pair_par)
     bottom_idx = np.empty(n, dtype=np.int64)
-    n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
+    n_pairs, pair_idx, pair_par, n_bottom = build_lists(pos, radius, mass, width, skin,
+                                                        stiffness, bottom_top, pair_idx,
+                                                        pair_par, bottom_idx)
     ref = pos.copy()
     inv_mass = 1.0 / mass  # multiplications in the loops below, not divisions
     rebuilds = 1
@@ -177,9 +177,9 @@ def run_dynamics(pos, vel, radius, mass, width, g, stiffness, gamma,
             return NOT_FINITE, t, step, rebuilds, dt, disp, residual, min_dt
         if disp > half_skin_sq:
             wrap_x(pos, width)
-            n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
-                                                      stiffness, pair_idx, pair_par)
-            n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
+            n_pairs, pair_idx, pair_par, n_bottom = build_lists(
+                pos, radius, mass, width, skin, stiffness, bottom_top, pair_idx, pair_par,
+                bottom_idx)
             ref[:, :] = pos
             rebuilds += 1
         max_ov, qmax = compute_forces(pos, vel, radius, mass, width, g, stiffness, gamma,

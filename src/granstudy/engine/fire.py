@@ -15,7 +15,7 @@ import numpy as np
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP
 from .forces import compute_forces
-from .neighbours import build_pairs, near_bottom, wrap_x
+from .neighbours import build_lists, wrap_x
 
 N_DELAY = 20
 F_INC = 1.1
@@ -58,10 +58,10 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
     pair_par = np.empty((cap, 4))
     vel[:, :] = 0.0
     wrap_x(pos, width)
-    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
-                                              pair_idx, pair_par)
     bottom_idx = np.empty(n, dtype=np.int64)
-    n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
+    n_pairs, pair_idx, pair_par, n_bottom = build_lists(pos, radius, mass, width, skin,
+                                                        stiffness, bottom_top, pair_idx,
+                                                        pair_par, bottom_idx)
     ref = pos.copy()
     half_skin_sq = (0.5 * skin) ** 2
     inv_mass = 1.0 / mass
@@ -123,9 +123,9 @@ def run_fire(pos, vel, radius, mass, width, g, stiffness,
             return NOT_FINITE, step, disp
         if disp > half_skin_sq:
             wrap_x(pos, width)
-            n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin,
-                                                      stiffness, pair_idx, pair_par)
-            n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
+            n_pairs, pair_idx, pair_par, n_bottom = build_lists(
+                pos, radius, mass, width, skin, stiffness, bottom_top, pair_idx, pair_par,
+                bottom_idx)
             ref[:, :] = pos
         max_ov, _ = compute_forces(pos, vel, radius, mass, width, g, stiffness, 0.0,
                                    pair_idx, pair_par, n_pairs, bottom_idx, n_bottom, arc_cx,

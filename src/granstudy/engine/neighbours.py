@@ -155,6 +155,20 @@ def _fill_pairs(pos, radius, mass, width, skin, stiffness, pair_idx, pair_par):
 
 
 @jit
+def build_lists(pos, radius, mass, width, skin, stiffness, bottom_top, pair_idx, pair_par,
+                bottom_idx):
+    """Both lists the force loop needs, built together so that they stay valid together.
+
+    Returns (n_pairs, pair_idx, pair_par, n_bottom): :func:`build_pairs` and
+    :func:`near_bottom` (``bottom_idx`` is int64 (N,), filled in place).
+    """
+    n_pairs, pair_idx, pair_par = build_pairs(pos, radius, mass, width, skin, stiffness,
+                                              pair_idx, pair_par)
+    n_bottom = near_bottom(pos, radius, bottom_top, skin, bottom_idx)
+    return n_pairs, pair_idx, pair_par, n_bottom
+
+
+@jit
 def near_bottom(pos, radius, bottom_top, skin, out):
     """Write into ``out`` the particles that may come within ``skin`` of the bottom; return how many.
 
