@@ -62,12 +62,32 @@ scenarios:
     realizations: 200
     deformation: 1.0e-4
 
+  # Stiffness continuation against the direct protocol (`snakemake protocol_tables`):
+  # settle at the default hardness, quench at the scenario's.
+  polydisperse_flat_hard_continued:
+    realizations: 200
+    deformation: 1.0e-4
+    protocol: {settle_deformation: 1.0e-3}
+  weakpoly_flat_hardbottom:
+    # a bottom 100 times stiffer than the grains (50 times the rigid support)
+    realizations: 200
+    radius: {min: 0.49, max: 0.51}
+    bottom: {shape: flat, stiffness_ratio: 100.0}
+  weakpoly_flat_hardbottom_continued:
+    realizations: 200
+    radius: {min: 0.49, max: 0.51}
+    bottom: {shape: flat, stiffness_ratio: 100.0}
+    protocol: {settle_stiffness_ratio: 2.0}
+
 study: [polydisperse_flat, weakpoly_flat, weakpoly_curved]
 experiments:
   boundaries: [weakpoly_flat, weakpoly_curved, weakpoly_cusps, weakpoly_largebottom]
   hardness: [polydisperse_flat, polydisperse_flat_hard]
 protocol_comparison: [polydisperse_flat, polydisperse_flat_long, polydisperse_flat_dynamics,
                       polydisperse_flat_fine, polydisperse_flat_hotgas]
+protocol_comparisons:
+  continuation_grains: [polydisperse_flat_hard, polydisperse_flat_hard_continued]
+  continuation_bottom: [weakpoly_flat_hardbottom, weakpoly_flat_hardbottom_continued]
 
 figures:
   polydisperse: polydisperse_flat

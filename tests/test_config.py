@@ -331,6 +331,22 @@ BAD_YAML = {
         "scenarios:\n  s: {}\nfigures: {polydisperse: t}\n",
         r"figures\.polydisperse: unknown scenario 't'",
     ),
+    "unknown scenario in a named protocol table": (
+        "scenarios:\n  s: {}\nprotocol_comparisons:\n  hard: [s, t]\n",
+        r"protocol_comparisons\.hard: unknown scenario 't'",
+    ),
+    "a named protocol table of one scenario": (
+        "scenarios:\n  s: {}\nprotocol_comparisons:\n  hard: [s]\n",
+        r"protocol_comparisons\.hard: \['s'\] is too short",
+    ),
+    "settle_deformation out of range": (
+        "scenarios:\n  s:\n    protocol: {settle_deformation: 0.2}\n",
+        r"scenarios\.s\.protocol\.settle_deformation: 0\.2 is greater than or equal",
+    ),
+    "negative settle_stiffness_ratio": (
+        "scenarios:\n  s:\n    protocol: {settle_stiffness_ratio: -2}\n",
+        r"scenarios\.s\.protocol\.settle_stiffness_ratio: -2 is less than or equal",
+    ),
     "not YAML": ("scenarios: [unclosed\n", r"not valid YAML"),
     "not a mapping": ("- s\n- t\n", r"must be a mapping"),
 }

@@ -5,6 +5,7 @@ data contract and pass the independent checker; the physics of the simplest pack
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -24,7 +25,14 @@ from granstudy.dataset import (
 )
 from granstudy.geometry import BottomProfile
 from granstudy.metadata import VARIABLES
-from granstudy.packing import PackingError, disk_mass, initial_state, make_packing, net_forces
+from granstudy.packing import (
+    PackingError,
+    contact_law,
+    disk_mass,
+    initial_state,
+    make_packing,
+    net_forces,
+)
 from granstudy.params import Bottom, G, Material, Protocol, Scenario
 
 # --------------------------------------------------------------------------- real packings
@@ -286,3 +294,62 @@ def test_fire_follows_the_pile_as_it_stiffens():
     p = make_packing(sc, 130226)
     assert p.max_residual <= sc.protocol.force_tol
     assert p.log.quench_steps < 50_000
+
+
+# --------------------------------------------------------------------------- continuation
+
+
+def test_continuation_settles_harder_grains_and_bottoms_softer():
+    """The settling law takes the softer of the scenario's and the protocol's stiffness."""
+    proto = Protocol(settle_deformation=1e-3, settle_stiffness_ratio=2.0)
+    hard = Scenario(
+        "hard",
+        material=Material(deformation=1e-4),
+        bottom=Bottom(stiffness_ratio=50.0),
+        protocol=proto,
+    )
+    settle, final = contact_law(hard, settling=True), contact_law(hard)
+    assert settle.stiffness == Material(deformation=1e-3).stiffness
+    assert final.stiffness == Material(deformation=1e-4).stiffness
+    assert settle.bottom_stiffness == 2.0 * settle.stiffness
+    assert final.bottom_stiffness == 50.0 * final.stiffness
+    assert (settle.gamma, settle.bottom_gamma) == (final.gamma, final.bottom_gamma)
+    soft = Scenario(
+        "soft",
+        material=Material(deformation=3e-3),
+        bottom=Bottom(stiffness_ratio=1.0),
+        protocol=proto,
+    )
+    dynamics_only = dataclasses.replace(hard, protocol=dataclasses.replace(proto, quench=False))
+    for scenario in (soft, dynamics_only, Scenario("plain")):
+        assert contact_law(scenario, settling=True) == contact_law(scenario)
+
+
+def test_continued_packing_is_static_at_its_own_stiffness(small_scenario):
+    """Settled at 1e-3 and ratio 2, quenched at 1e-4 and ratio 20: the checker's law holds."""
+    direct = small_scenario(
+        Bottom(stiffness_ratio=20.0),
+        n_particles=60,
+        width=8.0,
+        material=Material(deformation=1e-4),
+    )
+    continued = dataclasses.replace(
+        direct, protocol=Protocol(settle_deformation=1e-3, settle_stiffness_ratio=2.0)
+    )
+    p = make_packing(continued, 0)
+    assert p.max_residual <= continued.protocol.force_tol
+    ds = packing_to_dataset(p)
+    assert float(ds.attrs["stiffness"]) == Material(deformation=1e-4).stiffness
+    assert check.problems(ds) == []  # forces recomputed at the scenario's own stiffness
+    # it settled with the softer grains: the step was about sqrt(10) times longer
+    assert p.log.settle_steps < 0.6 * make_packing(direct, 0).log.settle_steps
+    assert p.log.newton_iterations > 0
+
+
+def test_continuation_that_changes_nothing_is_the_same_physics():
+    """A no-op continuation keeps the scenario's physics string (its packings stay valid)."""
+    plain = Scenario("s")
+    noop = Scenario("s", protocol=Protocol(settle_deformation=1e-3, settle_stiffness_ratio=2.0))
+    assert noop.physics_json() == plain.physics_json()
+    hard = Scenario("s", material=Material(deformation=1e-4), protocol=noop.protocol)
+    assert hard.physics_json() != Scenario("s", material=Material(deformation=1e-4)).physics_json()

@@ -109,13 +109,14 @@ def validate(config: dict[str, Any]) -> None:
                 raise ConfigError(
                     f"{key}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}"
                 )
-    for key, group in config.get("experiments", {}).items():
-        for name in group:
-            if name not in names:
-                raise ConfigError(
-                    f"experiments.{key}: unknown scenario {name!r}; defined: "
-                    f"{', '.join(sorted(names))}"
-                )
+    for section in ("experiments", "protocol_comparisons"):
+        for key, group in config.get(section, {}).items():
+            for name in group:
+                if name not in names:
+                    raise ConfigError(
+                        f"{section}.{key}: unknown scenario {name!r}; defined: "
+                        f"{', '.join(sorted(names))}"
+                    )
     for fig, name in config.get("figures", {}).items():
         if name not in names:
             raise ConfigError(

@@ -37,7 +37,8 @@ from .engine.gas import place_disks
 from .engine.neighbours import wrap_x
 from .engine.records import Box, FireRule, Grains, Law, StepRule, StopRule, arcs_of, make
 from .geometry import BottomProfile
-from .params import M0, R0, G, Protocol, Scenario
+from .newton import newton_polish
+from .params import M0, R0, G, Material, Protocol, Scenario
 
 #: Surface gap kept between disks of the initial gas (d).
 GAS_GAP = 0.02
@@ -47,6 +48,13 @@ CHECK_EVERY = 50
 FIRE_STEPS_PER_PERIOD = 3.0
 #: Give up placing the gas after this many candidates per disk.
 MAX_CANDIDATES_PER_DISK = 2000
+#: Stiffness continuation: the first quench, at the settling stiffness, stops at this
+#: residual max |F| / (m g); the second, at the scenario's, goes on to force_tol.
+CONTINUATION_TOL = 1e-3
+#: FIRE hands over to Newton's method (granstudy.newton) at this residual.
+NEWTON_FROM = 1e-3
+#: Newton steps tried before going back to FIRE.
+NEWTON_MAX_ITERATIONS = 20
 
 
 class PackingError(RuntimeError):
@@ -91,6 +99,8 @@ class RunLog:
     final_kinetic_energy: float
     #: Smallest dynamics step taken (sqrt(d/g)).
     smallest_step: float = float("nan")
+    #: Newton steps kept in the quench (granstudy.newton).
+    newton_iterations: int = 0
 
 
 @dataclass(frozen=True)
@@ -175,17 +185,33 @@ def kernel_records(
 
     The arrays of ``state`` are shared, not copied: the kernels update them in place.
     """
-    mat = scenario.material
     grains = make(Grains, pos=state.pos, vel=state.vel, radius=state.radius, mass=state.mass)
     box = make(Box, width=scenario.width, g=G, arcs=arcs_of(profile), top=profile.max_height)
-    law = make(
+    return grains, box, contact_law(scenario)
+
+
+def contact_law(scenario: Scenario, settling: bool = False) -> Law:
+    """The scenario's contact law, or with ``settling`` the one its pile settles with.
+
+    They differ only under stiffness continuation: grains harder than
+    ``protocol.settle_deformation`` and a bottom stiffer than
+    ``protocol.settle_stiffness_ratio`` settle at those.  The damping constants are
+    the scenario's.
+    """
+    mat, proto = scenario.material, scenario.protocol
+    deformation, ratio = mat.deformation, scenario.bottom.stiffness_ratio
+    if settling and proto.quench and proto.settle_deformation is not None:
+        deformation = max(deformation, proto.settle_deformation)
+    if settling and proto.quench and proto.settle_stiffness_ratio is not None:
+        ratio = min(ratio, proto.settle_stiffness_ratio)
+    stiffness = Material(deformation, mat.damping).stiffness
+    return make(
         Law,
-        stiffness=mat.stiffness,
+        stiffness=stiffness,
         gamma=mat.damping,
-        bottom_stiffness=scenario.bottom_stiffness,
+        bottom_stiffness=stiffness * ratio,
         bottom_gamma=scenario.bottom_damping,
     )
-    return grains, box, law
 
 
 def initial_state(scenario: Scenario, seed: int) -> State:
@@ -344,7 +370,8 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
         floor_z=floor_z,
         max_steps=2**62,
     )
-    run = dyn.run_dynamics(grains, box, law, proto.skin, step_rule, stop)
+    settle_law = contact_law(scenario, settling=True)
+    run = dyn.run_dynamics(grains, box, settle_law, proto.skin, step_rule, stop)
     wall_settle = time.perf_counter() - tic
     _raise_for(
         run.status, "settling", run.time, run.steps, scenario, seed, run.max_overlap, run.lowest_z
@@ -358,7 +385,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
             "protocol.force_tol or switch protocol.quench on"
         )
 
-    quench_steps = 0
+    quench_steps = newton_iterations = 0
     tic = time.perf_counter()
     if proto.quench:
         # FIRE's step may grow to a fraction of the fastest vibration period of the
@@ -370,22 +397,28 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
             dt_max=proto.fire_dt_max,
             steps_per_period=FIRE_STEPS_PER_PERIOD,
         )
-        fire_stop = make(
-            StopRule,
-            **{**stop._asdict(), "force_tol": proto.force_tol, "max_steps": proto.max_quench_steps},
-        )
-        quench = run_fire(grains, box, law, proto.skin, rule, fire_stop)
-        quench_steps = quench.steps
-        _raise_for(
-            quench.status, "quench", run.time, quench_steps, scenario, seed, quench.max_overlap
-        )
-        if quench.status != dyn.DONE:
-            raise PackingError(
-                f"scenario {scenario.name!r}, seed {seed}: the FIRE quench did not reach "
-                f"force_tol = {proto.force_tol:g} within max_quench_steps = "
-                f"{proto.max_quench_steps} (reached a residual of {quench.residual:.3g}); raise "
-                "protocol.max_quench_steps or loosen protocol.force_tol"
+        # under stiffness continuation, first to CONTINUATION_TOL at the settling stiffness;
+        # the pile then only relaxes elastically to the harder contacts: Newton first
+        continued = settle_law != law
+        stages = [(law, proto.force_tol, continued)]
+        if continued:
+            stages.insert(0, (settle_law, max(CONTINUATION_TOL, proto.force_tol), False))
+        for stage_law, tol, newton_first in stages:
+            steps, iterations = _minimise(
+                grains,
+                box,
+                stage_law,
+                rule,
+                stop,
+                tol,
+                newton_first,
+                scenario,
+                seed,
+                run.time,
+                quench_steps,
             )
+            quench_steps += steps
+            newton_iterations += iterations
     wall_quench = time.perf_counter() - tic
 
     wrap_x(state.pos, scenario.width)
@@ -406,11 +439,76 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
         wall_quench,
         float(run.kinetic_energy),
         float(run.min_dt),
+        int(newton_iterations),
     )
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(
         scenario, seed, profile, state.pos, state.radius, state.mass, height, contacts, res, log
     )
+
+
+def _minimise(
+    grains: Grains,
+    box: Box,
+    law: Law,
+    rule: FireRule,
+    stop: StopRule,
+    tol: float,
+    newton_first: bool,
+    scenario: Scenario,
+    seed: int,
+    settle_time: float,
+    steps_before: int,
+) -> tuple[int, int]:
+    """Quench in place to the residual ``tol``: FIRE to NEWTON_FROM, then Newton's method.
+
+    FIRE finds the contact network, Newton converges quadratically once it is found
+    (docs/protocol.md#quench).  With ``newton_first`` Newton is tried from the start
+    (a pile that is static at another stiffness).  Where Newton fails, FIRE goes on
+    to ``tol``.  The FIRE budget is what ``protocol.max_quench_steps`` leaves after
+    ``steps_before``.  Returns the FIRE steps and the Newton steps kept.
+
+    Raises
+    ------
+    PackingError
+        If FIRE blows up or does not reach ``tol`` within its budget.
+    """
+    proto = scenario.protocol
+    steps = iterations = 0
+
+    def newton(tolerance: float) -> bool:
+        nonlocal iterations
+        result = newton_polish(grains, box, law, proto.skin, tolerance, NEWTON_MAX_ITERATIONS)
+        iterations += result.iterations
+        return result.converged
+
+    def fire(tolerance: float) -> None:
+        nonlocal steps
+        budget = proto.max_quench_steps - steps_before - steps
+        fire_stop = make(
+            StopRule, **{**stop._asdict(), "force_tol": tolerance, "max_steps": max(budget, 0)}
+        )
+        quench = run_fire(grains, box, law, proto.skin, rule, fire_stop)
+        steps += quench.steps
+        done = steps_before + steps
+        _raise_for(quench.status, "quench", settle_time, done, scenario, seed, quench.max_overlap)
+        if quench.status != dyn.DONE:
+            raise PackingError(
+                f"scenario {scenario.name!r}, seed {seed}: the FIRE quench did not reach "
+                f"force_tol = {tolerance:g} within max_quench_steps = "
+                f"{proto.max_quench_steps} (reached a residual of {quench.residual:.3g}); "
+                "raise protocol.max_quench_steps or loosen protocol.force_tol"
+            )
+
+    if newton_first and newton(tol):
+        return steps, iterations
+    if tol >= NEWTON_FROM:
+        fire(tol)
+        return steps, iterations
+    fire(NEWTON_FROM)
+    if not newton(tol):
+        fire(tol)
+    return steps, iterations
 
 
 def net_forces(contacts: Contacts, mass: np.ndarray, n: int) -> np.ndarray:

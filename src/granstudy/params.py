@@ -308,6 +308,15 @@ class Protocol:
     max_overlap_fraction : float
         Blow-up guard: an overlap above this fraction of the smaller radius stops
         the packing with an error (time step too large for the stiffness).
+    settle_deformation : float or None
+        Stiffness continuation (docs/protocol.md#stiffness-continuation): harder
+        grains (a smaller deformation) settle, and are quenched to
+        ``packing.CONTINUATION_TOL``, with this deformation, then quenched at their
+        own; softer ones settle at their own.  None: every pile settles at its own.
+        Not used without the quench.
+    settle_stiffness_ratio : float or None
+        The same for the bottom: a bottom stiffer than this ``stiffness_ratio``
+        settles at this one.
     """
 
     quench: bool = True
@@ -327,6 +336,8 @@ class Protocol:
     gas_max_height: float = 1000.0
     gas_speed: float = 0.1
     max_overlap_fraction: float = 0.5
+    settle_deformation: float | None = None
+    settle_stiffness_ratio: float | None = None
 
     def __post_init__(self) -> None:
         _floatify(self)
@@ -366,6 +377,16 @@ class Protocol:
             f"must be >= settle_min_time ({self.settle_min_time})",
         )
         _require(self.max_overlap_fraction < 1, "protocol.max_overlap_fraction", "must be < 1")
+        _require(
+            self.settle_deformation is None or 0 < self.settle_deformation < 0.1,
+            "protocol.settle_deformation",
+            f"must be in (0, 0.1) or null (no continuation), got {self.settle_deformation}",
+        )
+        _require(
+            self.settle_stiffness_ratio is None or self.settle_stiffness_ratio > 0,
+            "protocol.settle_stiffness_ratio",
+            f"must be > 0 or null (no continuation), got {self.settle_stiffness_ratio}",
+        )
 
 
 @dataclass(frozen=True)
@@ -510,4 +531,16 @@ class Scenario:
         fields = dataclasses.asdict(self)
         fields.pop("realizations")
         fields.pop("first_seed")
+        # stiffness continuation that changes nothing (grains or bottom no harder than
+        # the settling ones, or no quench) is no continuation: the same physics
+        proto = fields["protocol"]
+        settle_def, settle_ratio = proto["settle_deformation"], proto["settle_stiffness_ratio"]
+        if not self.protocol.quench or (
+            settle_def is not None and self.material.deformation >= settle_def
+        ):
+            proto["settle_deformation"] = None
+        if not self.protocol.quench or (
+            settle_ratio is not None and self.bottom.stiffness_ratio <= settle_ratio
+        ):
+            proto["settle_stiffness_ratio"] = None
         return json.dumps(fields, sort_keys=True)

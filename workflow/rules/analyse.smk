@@ -90,3 +90,27 @@ rule protocol_table:
         names=config.get("protocol_comparison", []),
     script:
         "../scripts/protocol_table.py"
+
+
+rule named_protocol_table:
+    input:
+        get_comparison_stats,
+    output:
+        "results/tables/protocol_comparison_{comparison}.md",
+    log:
+        "results/logs/tables/protocol_comparison_{comparison}.log",
+    wildcard_constraints:
+        comparison="|".join(COMPARISONS) or "(?!)",
+    localrule: True
+    conda:
+        ENV
+    params:
+        names=get_comparison_names,
+    script:
+        "../scripts/protocol_table.py"
+
+
+rule protocol_tables:
+    default_target: False
+    input:
+        get_protocol_table_targets(),

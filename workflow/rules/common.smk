@@ -46,6 +46,8 @@ EXPERIMENT_FIGURES = [f for f in FIGURE_SCENARIOS if f in gplan.EXPERIMENT_FIGUR
 TABLES = {"rho_nc": STUDY}
 if EXPERIMENTS:
     TABLES["rho_nc_experiments"] = list(dict.fromkeys(sum(EXPERIMENTS.values(), [])))
+#: Named protocol-sensitivity tables: name -> scenarios, the reference first.
+COMPARISONS = config.get("protocol_comparisons", {})
 BATCH_SIZE = config.get("workflow", {}).get("batch_size", 1)
 #: Where the simulate jobs' logs go, one directory per scenario.
 SIMULATE_LOGS = "results/logs/simulate"
@@ -115,6 +117,28 @@ def get_stats(names):
 def get_table_names(wildcards):
     """The scenarios of a rho_nc table."""
     return TABLES[wildcards.table]
+
+
+def get_comparison_names(wildcards):
+    """The scenarios of a named protocol table (the reference first)."""
+    return COMPARISONS[wildcards.comparison]
+
+
+def get_comparison_stats(wildcards):
+    """stats.nc of the scenarios of a named protocol table."""
+    return get_stats(get_comparison_names(wildcards))
+
+
+def get_protocol_table_targets():
+    """Every protocol-sensitivity table the config asks for."""
+    main = (
+        ["results/tables/protocol_comparison.md"]
+        if config.get("protocol_comparison")
+        else []
+    )
+    return main + [
+        f"results/tables/protocol_comparison_{name}.md" for name in COMPARISONS
+    ]
 
 
 def get_table_stats(wildcards):

@@ -62,6 +62,18 @@ properties:
     type: array
     items: {type: string}
     uniqueItems: true
+  protocol_comparisons:
+    description: >
+      More protocol-sensitivity tables, by name: each lists the scenarios it compares,
+      the reference first (results/tables/protocol_comparison_NAME.md, made by
+      `snakemake protocol_tables`).
+    type: object
+    propertyNames: {pattern: "^[A-Za-z0-9][A-Za-z0-9_-]*$"}
+    additionalProperties:
+      type: array
+      items: {type: string}
+      minItems: 2
+      uniqueItems: true
   analysis:
     $ref: "#/$defs/analysis"
   sweeps:
@@ -231,6 +243,8 @@ $defs:
       gas_max_height: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "tallest allowed gas region (d)"}
       gas_speed: {type: number, minimum: 0, default: 0.1, description: "std of initial velocity components (sqrt(g d))"}
       max_overlap_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "blow-up guard: overlap / smallest radius"}
+      settle_deformation: {type: [number, "null"], exclusiveMinimum: 0, exclusiveMaximum: 0.1, default: null, description: "stiffness continuation: harder grains settle at this deformation and are quenched at their own; null: none"}
+      settle_stiffness_ratio: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "stiffness continuation: a stiffer bottom settles at this stiffness_ratio; null: none"}
   analysis:
     type: object
     additionalProperties: false
