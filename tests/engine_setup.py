@@ -81,13 +81,14 @@ def law(gamma=0.0, k_bottom=K, gamma_bottom=None):
     return make(Law, stiffness=K, gamma=gamma, bottom_stiffness=k_bottom, bottom_gamma=gamma_bottom)
 
 
-def step_rule(fixed_dt, dt_max, steps_per_period, steps_per_collision):
+def step_rule(fixed_dt, dt_max, steps_per_period, steps_per_collision, bottom_substeps=1):
     return make(
         StepRule,
         fixed_dt=fixed_dt,
         dt_max=dt_max,
         steps_per_period=steps_per_period,
         steps_per_collision=steps_per_collision,
+        bottom_substeps=bottom_substeps,
     )
 
 
@@ -163,6 +164,7 @@ def run(
     steps_per_collision=30.0,
     k_bottom=K,
     gamma_bottom=None,
+    bottom_substeps=1,
 ):
     """run_dynamics in place; returns its DynamicsResult (the bottom as in :func:`forces`)."""
     profile = profile_of(Bottom(), width) if profile is None else profile
@@ -182,7 +184,7 @@ def run(
         box(profile, g, width),
         law(gamma, k_bottom, gamma_bottom),
         SKIN,
-        step_rule(fixed_dt, dt_max, steps_per_period, steps_per_collision),
+        step_rule(fixed_dt, dt_max, steps_per_period, steps_per_collision, bottom_substeps),
         stop,
     )
 

@@ -163,6 +163,7 @@ def fixed_step_rules(protocol: Protocol, dt: float, steps: int) -> tuple[StepRul
         dt_max=dt,
         steps_per_period=protocol.steps_per_period,
         steps_per_collision=protocol.steps_per_collision,
+        bottom_substeps=1,
     )
     stop = make(
         StopRule,
@@ -358,6 +359,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
         dt_max=proto.dt_max,
         steps_per_period=proto.steps_per_period,
         steps_per_collision=proto.steps_per_collision,
+        bottom_substeps=proto.bottom_substeps,
     )
     stop = make(
         StopRule,
@@ -397,25 +399,13 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
             dt_max=proto.fire_dt_max,
             steps_per_period=FIRE_STEPS_PER_PERIOD,
         )
-        # under stiffness continuation, first to CONTINUATION_TOL at the settling stiffness;
-        # the pile then only relaxes elastically to the harder contacts: Newton first
-        continued = settle_law != law
-        stages = [(law, proto.force_tol, continued)]
-        if continued:
-            stages.insert(0, (settle_law, max(CONTINUATION_TOL, proto.force_tol), False))
-        for stage_law, tol, newton_first in stages:
+        # under stiffness continuation, first to CONTINUATION_TOL at the settling stiffness
+        stages = [(law, proto.force_tol)]
+        if settle_law != law:
+            stages.insert(0, (settle_law, max(CONTINUATION_TOL, proto.force_tol)))
+        for stage_law, tol in stages:
             steps, iterations = _minimise(
-                grains,
-                box,
-                stage_law,
-                rule,
-                stop,
-                tol,
-                newton_first,
-                scenario,
-                seed,
-                run.time,
-                quench_steps,
+                grains, box, stage_law, rule, stop, tol, scenario, seed, run.time, quench_steps
             )
             quench_steps += steps
             newton_iterations += iterations
@@ -454,7 +444,6 @@ def _minimise(
     rule: FireRule,
     stop: StopRule,
     tol: float,
-    newton_first: bool,
     scenario: Scenario,
     seed: int,
     settle_time: float,
@@ -463,10 +452,9 @@ def _minimise(
     """Quench in place to the residual ``tol``: FIRE to NEWTON_FROM, then Newton's method.
 
     FIRE finds the contact network, Newton converges quadratically once it is found
-    (docs/protocol.md#quench).  With ``newton_first`` Newton is tried from the start
-    (a pile that is static at another stiffness).  Where Newton fails, FIRE goes on
-    to ``tol``.  The FIRE budget is what ``protocol.max_quench_steps`` leaves after
-    ``steps_before``.  Returns the FIRE steps and the Newton steps kept.
+    (docs/protocol.md#quench).  Where Newton fails, FIRE goes on to ``tol``.  The
+    FIRE budget is what ``protocol.max_quench_steps`` leaves after ``steps_before``.
+    Returns the FIRE steps and the Newton steps kept.
 
     Raises
     ------
@@ -500,8 +488,6 @@ def _minimise(
                 "raise protocol.max_quench_steps or loosen protocol.force_tol"
             )
 
-    if newton_first and newton(tol):
-        return steps, iterations
     if tol >= NEWTON_FROM:
         fire(tol)
         return steps, iterations

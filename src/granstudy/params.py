@@ -317,6 +317,12 @@ class Protocol:
     settle_stiffness_ratio : float or None
         The same for the bottom: a bottom stiffer than this ``stiffness_ratio``
         settles at this one.
+    bottom_substeps : int
+        Adaptive step only: sub-cycle the bottom's contacts in up to this many
+        substeps of each dynamics step (docs/protocol.md#bottom-sub-cycling), so that
+        a stiff bottom shrinks the substeps of the disks on it, not the step of the
+        pile; 1 (the default): no sub-cycling.  At most 3, which keeps the step below
+        half the period of a disk on the bottom.
     """
 
     quench: bool = True
@@ -338,6 +344,7 @@ class Protocol:
     max_overlap_fraction: float = 0.5
     settle_deformation: float | None = None
     settle_stiffness_ratio: float | None = None
+    bottom_substeps: int = 1
 
     def __post_init__(self) -> None:
         _floatify(self)
@@ -381,6 +388,16 @@ class Protocol:
             self.settle_deformation is None or 0 < self.settle_deformation < 0.1,
             "protocol.settle_deformation",
             f"must be in (0, 0.1) or null (no continuation), got {self.settle_deformation}",
+        )
+        _require(
+            self.bottom_substeps in (1, 2, 3),
+            "protocol.bottom_substeps",
+            f"must be 1 (no sub-cycling), 2 or 3, got {self.bottom_substeps}",
+        )
+        _require(
+            self.bottom_substeps == 1 or self.time_step is None,
+            "protocol.bottom_substeps",
+            "sub-cycling needs the adaptive step (protocol.time_step: null)",
         )
         _require(
             self.settle_stiffness_ratio is None or self.settle_stiffness_ratio > 0,

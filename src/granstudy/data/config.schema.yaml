@@ -244,6 +244,7 @@ $defs:
       gas_speed: {type: number, minimum: 0, default: 0.1, description: "std of initial velocity components (sqrt(g d))"}
       max_overlap_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "blow-up guard: overlap / smallest radius"}
       settle_deformation: {type: [number, "null"], exclusiveMinimum: 0, exclusiveMaximum: 0.1, default: null, description: "stiffness continuation: harder grains settle at this deformation and are quenched at their own; null: none"}
+      bottom_substeps: {type: integer, minimum: 1, maximum: 3, default: 1, description: "sub-cycle the bottom's contacts in up to this many substeps a step (adaptive step); 1: none"}
       settle_stiffness_ratio: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "stiffness continuation: a stiffer bottom settles at this stiffness_ratio; null: none"}
   analysis:
     type: object

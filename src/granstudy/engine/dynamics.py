@@ -9,17 +9,28 @@ The step is chosen anew after every force evaluation as the smallest of
 - t_c / steps_per_collision, with t_c = 3.2181 q_max^(-1/10) the Hertz contact
   duration of the hardest impact among approaching neighbours.
 
-A positive ``fixed_dt`` replaces the rule (the four numbers are a
+A positive ``fixed_dt`` replaces the rule (the numbers are a
 :class:`.records.StepRule`).  Velocity-dependent damping uses the half-step
 velocity, as LAMMPS's ``nve`` does.
+
+With ``bottom_substeps`` > 1 the bottom's contacts are sub-cycled (impulse
+multiple time stepping, r-RESPA: Tuckerman, Berne and Martyna, J. Chem. Phys. 97,
+1990 (1992)): the step is chosen from the pairs alone, and the disks of the bottom
+list move through it in up to ``bottom_substeps`` velocity-Verlet substeps under
+the bottom's force alone, each chosen by the same rule from the bottom contacts,
+between the two half kicks of the pair forces and gravity.  A stiff bottom then
+shrinks the substeps of its own layer, not the step of the whole pile.  At most
+``bottom_substeps`` substeps per step keep the step below ``bottom_substeps``
+times the bottom's own bound: 3 keeps it under half the period of a disk on the
+bottom (impulse sub-cycling is unstable near that resonance).
 """
 
 import numpy as np
 
 from ._jit import jit
-from .forces import compute_forces, max_residual, undamped
+from .forces import bottom_force, compute_forces, max_residual, undamped
 from .neighbours import rebuild_lists, set_up_lists
-from .records import DynamicsResult, Forces, Grains
+from .records import DynamicsResult, Forces, Grains, Law
 
 #: Hertz contact duration t_c = HERTZ_TC (m_eff / K)^(2/5) v^(-1/5) (Johnson, Contact Mechanics).
 HERTZ_TC = 3.2181
@@ -82,6 +93,81 @@ def fastest_period(grains, box, law, skin):
 
 
 @jit
+def _wall_force_on(i, grains, box, law, skin):
+    """The bottom's force on disk i with its bounds (:func:`.forces.bottom_force`)."""
+    return bottom_force(
+        i,
+        grains.pos,
+        grains.vel,
+        grains.radius,
+        grains.mass,
+        box.width,
+        box.arcs,
+        box.top,
+        law.bottom_stiffness,
+        law.bottom_gamma,
+        skin,
+        True,
+    )
+
+
+@jit
+def _wall_forces(grains, box, law, lists, wall):
+    """The bottom's force on every disk of the bottom list into ``wall`` (zero elsewhere).
+
+    Returns the largest overlap, S / m and collision constant q of those contacts
+    (the bounds of the substeps; S / m with Gershgorin's factor 2 left to the rule).
+    """
+    mass = grains.mass
+    wall[:, :] = 0.0
+    max_ov = w2 = qmax = 0.0
+    for b in range(lists.n_bottom):
+        i = lists.bottom_idx[b]
+        fx, fz, kl, overlap, q = _wall_force_on(i, grains, box, law, lists.skin)
+        wall[i, 0] = fx
+        wall[i, 1] = fz
+        max_ov = max(max_ov, overlap)
+        w2 = max(w2, kl / mass[i])
+        qmax = max(qmax, q)
+    return max_ov, w2, qmax
+
+
+@jit
+def _substeps(grains, box, law, lists, wall, dt, n_sub):
+    """Move the disks of the bottom list through ``dt`` in ``n_sub`` velocity-Verlet substeps.
+
+    Under the bottom's force ``wall`` alone (updated in place); the other forces
+    kick before and after.  Returns the bounds of :func:`_wall_forces` at the end
+    (largest over the substeps for the overlap) and the largest squared
+    displacement since the list build of those disks.
+    """
+    pos, vel, mass = grains.pos, grains.vel, grains.mass
+    h = dt / n_sub
+    max_ov = w2 = qmax = disp = 0.0
+    for b in range(lists.n_bottom):
+        i = lists.bottom_idx[b]
+        half = 0.5 * h / mass[i]
+        kl = q = 0.0
+        for _ in range(n_sub):
+            vel[i, 0] += half * wall[i, 0]
+            vel[i, 1] += half * wall[i, 1]
+            pos[i, 0] += h * vel[i, 0]
+            pos[i, 1] += h * vel[i, 1]
+            fx, fz, kl, overlap, q = _wall_force_on(i, grains, box, law, lists.skin)
+            wall[i, 0] = fx
+            wall[i, 1] = fz
+            vel[i, 0] += half * fx
+            vel[i, 1] += half * fz
+            max_ov = max(max_ov, overlap)
+        w2 = max(w2, kl / mass[i])
+        qmax = max(qmax, q)
+        dx = pos[i, 0] - lists.ref[i, 0]
+        dz = pos[i, 1] - lists.ref[i, 1]
+        disp = max(disp, dx * dx + dz * dz)
+    return max_ov, w2, qmax, disp
+
+
+@jit
 def kinetic_energy(vel, mass):
     """Total kinetic energy sum 1/2 m v^2 (m0 g d)."""
     e = 0.0
@@ -140,10 +226,21 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
     rebuilds = 1
     half_skin_sq = (0.5 * skin) ** 2
     adaptive = not step_rule.fixed_dt > 0.0  # only the adaptive step needs stiff and qmax
-    max_ov, qmax = compute_forces(grains, box, law, lists, out, adaptive)
+    # sub-cycling: the pair forces (and gravity) without the bottom, the bottom's apart
+    split = step_rule.bottom_substeps > 1
+    slow = Law(law.stiffness, law.gamma, 0.0, 0.0) if split else law
+    wall = np.zeros((n, 2))
+    in_wall_list = np.zeros(n, dtype=np.bool_)
+    max_ov, qmax = compute_forces(grains, box, slow, lists, out, adaptive)
+    wall_ov, wall_w2, wall_q = 0.0, 0.0, 0.0
+    if split:
+        in_wall_list[lists.bottom_idx[: lists.n_bottom]] = True
+        wall_ov, wall_w2, wall_q = _wall_forces(grains, box, law, lists, wall)
     t = 0.0
     step = 0
     dt = choose_dt(stiff, mass, qmax, step_rule)
+    if split:
+        dt = min(dt, step_rule.bottom_substeps * step_from_bounds(wall_w2, wall_q, step_rule))
     ke = kinetic_energy(vel, mass) / n
     residual = np.nan
     min_dt = dt
@@ -162,11 +259,18 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
             h = half_dt * inv_mass[i]
             vel[i, 0] += h * force[i, 0]
             vel[i, 1] += h * force[i, 1]
+            if split and in_wall_list[i]:
+                continue  # drifts in the substeps below
             pos[i, 0] += dt * vel[i, 0]
             pos[i, 1] += dt * vel[i, 1]
             dx = pos[i, 0] - ref[i, 0]
             dz = pos[i, 1] - ref[i, 1]
             disp = max(disp, dx * dx + dz * dz)
+        if split:
+            sub = step_from_bounds(wall_w2, wall_q, step_rule)
+            n_sub = min(int(np.ceil(dt / sub)), step_rule.bottom_substeps) if sub < dt else 1
+            wall_ov, wall_w2, wall_q, d2 = _substeps(grains, box, law, lists, wall, dt, n_sub)
+            disp = max(disp, d2)
         t += dt
         step += 1
         min_dt = min(min_dt, dt)
@@ -177,7 +281,12 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
         if disp > half_skin_sq:
             lists = rebuild_lists(grains, box, law, lists)
             rebuilds += 1
-        max_ov, qmax = compute_forces(grains, box, law, lists, out, adaptive)
+            if split:
+                in_wall_list[:] = False
+                in_wall_list[lists.bottom_idx[: lists.n_bottom]] = True
+                wall_ov, wall_w2, wall_q = _wall_forces(grains, box, law, lists, wall)
+        max_ov, qmax = compute_forces(grains, box, slow, lists, out, adaptive)
+        max_ov = max(max_ov, wall_ov)
         # second half kick, with what the checks and the next step need
         ke_sum = 0.0
         zlow = np.inf
@@ -215,3 +324,5 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
                         DONE, t, step, rebuilds, dt, ke, residual, min_dt, max_ov, zlow
                     )
         dt = step_from_bounds(w2, qmax, step_rule)
+        if split:
+            dt = min(dt, step_rule.bottom_substeps * step_from_bounds(wall_w2, wall_q, step_rule))

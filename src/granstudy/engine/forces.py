@@ -139,54 +139,78 @@ def compute_forces(grains, box, law, lists, out, bounds):
             i, j, dx, dz, overlap, kk, inv_d = _pair_overlap(p, pos, pair_idx, pair_par, width)
             _push(force, i, j, hertz(kk, overlap)[0] * inv_d, dx, dz)
             max_overlap = max(max_overlap, overlap)
-    n_arcs = arcs.shape[0]
     for b in range(n_bottom):
         i = bottom_idx[b]
-        r = radius[i]
-        gap_top = pos[i, 1] - r - bottom_top
-        if gap_top > skin:
-            continue
-        vx = vel[i, 0]
-        vz = vel[i, 1]
-        if n_arcs == 0:
-            overlap = r - pos[i, 1]
-            kk = bottom_stiffness * np.sqrt(r)
-            if overlap > 0.0:
-                fe, kl = hertz(kk, overlap)
-                fn = fe - bottom_gamma * mass[i] * vz
-                if fn > 0.0:
-                    force[i, 1] += fn
-                if bounds:
-                    stiff[i] += kl
-                if overlap > max_overlap:
-                    max_overlap = overlap
-            if bounds and vz < 0.0:
-                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
-                if q > qmax:
-                    qmax = q
-            continue
-        for a in range(n_arcs):
-            overlap, nx, nz, kk = bottom_contact(
-                pos[i, 0], pos[i, 1], r, width, bottom_stiffness, arcs, a
-            )
-            if nx == 0.0 and nz == 0.0:
-                continue
-            vn = vx * nx + vz * nz
-            if overlap > 0.0:
-                fe, kl = hertz(kk, overlap)
-                fn = fe - bottom_gamma * mass[i] * vn
-                if fn > 0.0:
-                    force[i, 0] += fn * nx
-                    force[i, 1] += fn * nz
-                if bounds:
-                    stiff[i] += kl
-                if overlap > max_overlap:
-                    max_overlap = overlap
-            if bounds and vn < 0.0 and overlap > -skin:
-                q = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
-                if q > qmax:
-                    qmax = q
+        fx, fz, kl, overlap, q = bottom_force(
+            i,
+            pos,
+            vel,
+            radius,
+            mass,
+            width,
+            arcs,
+            bottom_top,
+            bottom_stiffness,
+            bottom_gamma,
+            skin,
+            bounds,
+        )
+        force[i, 0] += fx
+        force[i, 1] += fz
+        stiff[i] += kl
+        max_overlap = max(max_overlap, overlap)
+        qmax = max(qmax, q)
     return max_overlap, qmax
+
+
+@jit
+def bottom_force(i, pos, vel, radius, mass, width, arcs, bottom_top, k_bottom, gamma, skin, bounds):
+    """The bottom's force on disk i: (fx, fz, stiffness, overlap >= 0, q).
+
+    The Hertz force with damping ``gamma`` (never attractive) summed over the arcs
+    it touches (the flat bottom z = 0 without arcs); with ``bounds`` also the summed
+    contact stiffness and the collision constant q of an approach within ``skin``
+    (see the module doc), else zeros.  A disk whose lowest point is more than
+    ``skin`` above the bottom's highest point ``bottom_top`` meets nothing.
+    """
+    fx = fz = kl_sum = max_overlap = qmax = 0.0
+    r = radius[i]
+    if pos[i, 1] - r - bottom_top > skin:
+        return fx, fz, kl_sum, max_overlap, qmax
+    vx = vel[i, 0]
+    vz = vel[i, 1]
+    n_arcs = arcs.shape[0]
+    if n_arcs == 0:
+        overlap = r - pos[i, 1]
+        kk = k_bottom * np.sqrt(r)
+        if overlap > 0.0:
+            fe, kl = hertz(kk, overlap)
+            fn = fe - gamma * mass[i] * vz
+            if fn > 0.0:
+                fz = fn
+            if bounds:
+                kl_sum = kl
+            max_overlap = overlap
+        if bounds and vz < 0.0:
+            qmax = (vx * vx + vz * vz) * (kk / mass[i]) ** 4
+        return fx, fz, kl_sum, max_overlap, qmax
+    for a in range(n_arcs):
+        overlap, nx, nz, kk = bottom_contact(pos[i, 0], pos[i, 1], r, width, k_bottom, arcs, a)
+        if nx == 0.0 and nz == 0.0:
+            continue
+        vn = vx * nx + vz * nz
+        if overlap > 0.0:
+            fe, kl = hertz(kk, overlap)
+            fn = fe - gamma * mass[i] * vn
+            if fn > 0.0:
+                fx += fn * nx
+                fz += fn * nz
+            if bounds:
+                kl_sum += kl
+            max_overlap = max(max_overlap, overlap)
+        if bounds and vn < 0.0 and overlap > -skin:
+            qmax = max(qmax, (vx * vx + vz * vz) * (kk / mass[i]) ** 4)
+    return fx, fz, kl_sum, max_overlap, qmax
 
 
 @jit

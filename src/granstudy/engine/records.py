@@ -35,9 +35,10 @@ N particles, P pair-list slots, A bottom arcs; units as in docs/model.md#units.
     What :func:`.forces.compute_forces` writes: float64 (N, 2) the total force
     (m0 g) and float64 (N,) the summed contact stiffness dF/d(delta) of each
     particle (m0 g / d).
-:class:`StepRule` ``(fixed_dt, dt_max, steps_per_period, steps_per_collision)``
+:class:`StepRule` ``(fixed_dt, dt_max, steps_per_period, steps_per_collision, bottom_substeps)``
     The dynamics' time step (:mod:`.dynamics`): a fixed step if positive, else the
-    adaptive rule.
+    adaptive rule; int ``bottom_substeps`` > 1 sub-cycles the bottom's contacts in up
+    to that many substeps a step.
 :class:`StopRule` ``(t_min, t_max, ke_tol, force_tol, check_every, overlap_limit, floor_z,
 max_steps)``
     When a run stops (:func:`.dynamics.run_dynamics`; FIRE reads ``force_tol``,
@@ -62,7 +63,9 @@ Box = namedtuple("Box", "width g arcs top")
 Law = namedtuple("Law", "stiffness gamma bottom_stiffness bottom_gamma")
 Lists = namedtuple("Lists", "pair_idx pair_par n_pairs bottom_idx n_bottom skin ref")
 Forces = namedtuple("Forces", "force stiff")
-StepRule = namedtuple("StepRule", "fixed_dt dt_max steps_per_period steps_per_collision")
+StepRule = namedtuple(
+    "StepRule", "fixed_dt dt_max steps_per_period steps_per_collision bottom_substeps"
+)
 StopRule = namedtuple(
     "StopRule", "t_min t_max ke_tol force_tol check_every overlap_limit floor_z max_steps"
 )
@@ -202,7 +205,7 @@ FIELDS = {
     Box: {"width": _float, "g": _float, "arcs": _Array(_F8, 2, N_ARC_COLUMNS), "top": _float},
     Law: {"stiffness": _float, "gamma": _float, "bottom_stiffness": _float, "bottom_gamma": _float},
     Forces: {"force": _Array(_F8, 2, 2, inout=True), "stiff": _Array(_F8, 1, inout=True)},
-    StepRule: dict.fromkeys(StepRule._fields, _float),
+    StepRule: {**dict.fromkeys(StepRule._fields, _float), "bottom_substeps": _int},
     StopRule: {**dict.fromkeys(StopRule._fields, _float), "check_every": _int, "max_steps": _int},
     FireRule: dict.fromkeys(FireRule._fields, _float),
 }
