@@ -62,8 +62,9 @@ scenarios:
     realizations: 200
     deformation: 1.0e-4
 
-  # Stiffness continuation against the direct protocol (`snakemake protocol_tables`):
-  # settle at the default hardness, quench at the scenario's.
+  # Hard grains and a hard bottom, the direct protocol against stiffness continuation
+  # (settle at the default hardness, quench at the scenario's) and sub-cycling
+  # (`snakemake protocol_tables`).
   polydisperse_flat_hard_continued:
     realizations: 200
     deformation: 1.0e-4
@@ -78,6 +79,12 @@ scenarios:
     radius: {min: 0.49, max: 0.51}
     bottom: {shape: flat, stiffness_ratio: 100.0}
     protocol: {settle_stiffness_ratio: 2.0}
+  weakpoly_flat_hardbottom_substeps:
+    # the bottom's contacts sub-cycled in up to 3 substeps of each dynamics step
+    realizations: 200
+    radius: {min: 0.49, max: 0.51}
+    bottom: {shape: flat, stiffness_ratio: 100.0}
+    protocol: {bottom_substeps: 3}
 
 study: [polydisperse_flat, weakpoly_flat, weakpoly_curved]
 experiments:
@@ -87,7 +94,8 @@ protocol_comparison: [polydisperse_flat, polydisperse_flat_long, polydisperse_fl
                       polydisperse_flat_fine, polydisperse_flat_hotgas]
 protocol_comparisons:
   continuation_grains: [polydisperse_flat_hard, polydisperse_flat_hard_continued]
-  continuation_bottom: [weakpoly_flat_hardbottom, weakpoly_flat_hardbottom_continued]
+  hard_bottom: [weakpoly_flat_hardbottom, weakpoly_flat_hardbottom_continued,
+                weakpoly_flat_hardbottom_substeps]
 
 figures:
   polydisperse: polydisperse_flat
