@@ -296,6 +296,21 @@ def test_fire_follows_the_pile_as_it_stiffens():
     assert p.log.quench_steps < 50_000
 
 
+def test_fire_lets_a_disk_in_free_fall_land():
+    """A disk high above the pile when the quench starts still falls onto it.
+
+    FIRE stops every disk when the power turns negative, and a settling pile turns it
+    negative every few steps: this packing (deformation 1e-4, seed 12) starts its
+    quench with two disks 20 and 35 d above the pile, which, stopped each time, never
+    came down (residual exactly 1 after 200 000 steps).  A disk without contacts now
+    keeps its velocity through a stop (granstudy.engine.fire).
+    """
+    sc = Scenario("hard", material=Material(deformation=1e-4))
+    p = make_packing(sc, 12)
+    assert p.max_residual <= sc.protocol.force_tol
+    assert p.log.quench_steps < 100_000
+
+
 # --------------------------------------------------------------------------- continuation
 
 

@@ -108,11 +108,15 @@ def run_fire(grains, box, law, skin, rule, stop):
             if step >= N_DELAY:
                 dt = max(dt * F_DEC, dt_min)
                 alpha = ALPHA_START
-            # half a step back: the minimum was passed
+            # half a step back and stop: the minimum was passed; but a disk without
+            # contacts (its force is its weight alone, exactly) is in free fall and falls on
             for i in range(n):
+                if force[i, 0] == 0.0 and force[i, 1] == -box.g * grains.mass[i]:
+                    continue
                 pos[i, 0] -= 0.5 * dt * vel[i, 0]
                 pos[i, 1] -= 0.5 * dt * vel[i, 1]
-            vel[:, :] = 0.0
+                vel[i, 0] = 0.0
+                vel[i, 1] = 0.0
         # semi-implicit Euler with the mixing (towards M^-1 F) applied to the new velocity
         v2 = 0.0
         a2 = 0.0
