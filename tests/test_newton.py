@@ -1,4 +1,4 @@
-"""The quench's Newton polish and its Hessian; FIRE's fictitious masses.
+"""The quench's Newton polish and its Hessian.
 
 The Hessian is checked against central differences of the kernels' forces (every
 kind of contact: pairs, the flat bottom, convex and concave arcs, cusps); the
@@ -27,7 +27,6 @@ from engine_setup import (
     naive_arcs,
     profile_of,
 )
-from granstudy.engine.fire import MASS_QUANTILE, fictitious_masses
 from granstudy.engine.forces import undamped
 from granstudy.engine.hessian import hessian_triplets
 from granstudy.engine.neighbours import set_up_lists
@@ -149,17 +148,3 @@ def test_newton_stops_where_it_cannot_go_on():
     assert not result.converged and result.iterations == 0
     np.testing.assert_array_equal(pos, [[2.0, 5.0]])
 
-
-def test_fictitious_masses_lift_only_the_stiffest():
-    rng = np.random.default_rng(3)
-    mass = rng.uniform(0.5, 1.5, 200)
-    stiff = rng.uniform(0.0, 100.0, 200)
-    stiff[:20] = 0.0  # no contacts
-    fake = fictitious_masses(stiff, mass)
-    w2 = np.quantile((stiff / mass)[20:], MASS_QUANTILE)
-    np.testing.assert_array_equal(fake[:20], mass[:20])
-    np.testing.assert_allclose(fake, np.maximum(mass, stiff / w2), rtol=1e-15)
-    heavier = fake > mass
-    assert 0.05 < heavier.mean() < 0.15  # the tenth above the quantile
-    assert np.max(stiff / fake) <= w2 * (1 + 1e-12)
-    np.testing.assert_array_equal(fictitious_masses(np.zeros(5), mass[:5]), mass[:5])

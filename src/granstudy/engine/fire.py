@@ -7,15 +7,8 @@ P <= 0 a half step back, v = 0, a smaller step and alpha reset; the step only
 grows after ``N_DELAY`` positive steps, and the first ``N_DELAY`` steps never
 shrink it.  Parameters as in LAMMPS's ``min_style fire``.  Undamped forces (the
 dissipation is irrelevant at rest and slows FIRE down).  Converged when
-max_i |F_i| / (m_i g) <= force_tol.
-
-The masses FIRE moves are fictitious (the minimum does not depend on them): a
-particle whose contacts are stiffer, for its mass, than those of ``MASS_QUANTILE``
-of the particles in contact gets a mass that brings it down to that quantile
-(:func:`fictitious_masses`, a diagonal preconditioner).  So the few stiffest
-particles (the bottom layer against a stiff bottom, the most loaded grains) no
-longer set the step of all the others.  The mixing steers the velocity towards
-the preconditioned force M^-1 F.
+max_i |F_i| / (m_i g) <= force_tol.  A disk without contacts keeps its velocity
+through a stop: it is in free fall (docs/performance.md#free-fall-in-fire).
 """
 
 import numpy as np
@@ -37,11 +30,6 @@ DT_MIN_FRACTION = 0.02
 #: pile stiffens as FIRE compresses it (most against a stiff bottom), and a cap from the
 #: starting state alone let the stiffest contacts go unstable and FIRE cycle without end.
 PERIOD_EVERY = 50
-#: The fictitious masses bring every particle's S_i / m_i down to this quantile of the
-#: particles in contact (renewed with the step cap).  0.9 leaves the others a margin
-#: for contacts that stiffen between renewals; with the median, hard grains
-#: (deformation 1e-4) stalled (docs/performance.md#preconditioned-fire).
-MASS_QUANTILE = 0.9
 
 
 @jit
@@ -82,9 +70,9 @@ def run_fire(grains, box, law, skin, rule, stop):
     lists = set_up_lists(grains, box, law, skin, PAIRS_PER_PARTICLE * n)
     ref = lists.ref
     half_skin_sq = (0.5 * skin) ** 2
-    inv_weight_sq = 1.0 / (grains.mass * box.g) ** 2  # 1 / (m_i g)^2, for the residual
+    inv_mass = 1.0 / grains.mass
+    inv_weight_sq = inv_mass * inv_mass / (box.g * box.g)  # 1 / (m_i g)^2, for the residual
     max_ov, _ = compute_forces(grains, box, static, lists, out, True)
-    inv_mass = 1.0 / fictitious_masses(stiff, grains.mass)
     cap = _step_cap(stiff, inv_mass, dt_max, steps_per_period)
     dt = min(rule.dt_start, cap)
     dt_min = DT_MIN_FRACTION * dt
@@ -117,25 +105,24 @@ def run_fire(grains, box, law, skin, rule, stop):
                 pos[i, 1] -= 0.5 * dt * vel[i, 1]
                 vel[i, 0] = 0.0
                 vel[i, 1] = 0.0
-        # semi-implicit Euler with the mixing (towards M^-1 F) applied to the new velocity
+        # semi-implicit Euler with the mixing applied to the new velocity
         v2 = 0.0
-        a2 = 0.0
+        f2 = 0.0
         for i in range(n):
-            ax = inv_mass[i] * force[i, 0]
-            az = inv_mass[i] * force[i, 1]
-            vel[i, 0] += dt * ax
-            vel[i, 1] += dt * az
+            h = dt * inv_mass[i]
+            vel[i, 0] += h * force[i, 0]
+            vel[i, 1] += h * force[i, 1]
             v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
-            a2 += ax * ax + az * az
+            f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
         keep = 1.0
         mix = 0.0
-        if power > 0.0 and a2 > 0.0:
+        if power > 0.0 and f2 > 0.0:
             keep = 1.0 - alpha
-            mix = alpha * np.sqrt(v2 / a2)
+            mix = alpha * np.sqrt(v2 / f2)
         disp = 0.0
         for i in range(n):
-            vel[i, 0] = keep * vel[i, 0] + mix * inv_mass[i] * force[i, 0]
-            vel[i, 1] = keep * vel[i, 1] + mix * inv_mass[i] * force[i, 1]
+            vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0]
+            vel[i, 1] = keep * vel[i, 1] + mix * force[i, 1]
             pos[i, 0] += dt * vel[i, 0]
             pos[i, 1] += dt * vel[i, 1]
             dx = pos[i, 0] - ref[i, 0]
@@ -148,29 +135,12 @@ def run_fire(grains, box, law, skin, rule, stop):
         renew = (step + 1) % PERIOD_EVERY == 0  # the bounds give the same forces, bit for bit
         max_ov, _ = compute_forces(grains, box, static, lists, out, renew)
         if renew:
-            inv_mass = 1.0 / fictitious_masses(stiff, grains.mass)
             cap = _step_cap(stiff, inv_mass, dt_max, steps_per_period)
             dt = min(dt, cap)
         if max_ov > overlap_limit:
             return FireResult(OVERLAP_BLOWUP, step, residual, max_ov)
         residual, power = _measure(force, vel, inv_weight_sq)
     return FireResult(OUT_OF_BUDGET, max_steps, residual, max_ov)
-
-
-@jit
-def fictitious_masses(stiff, mass):
-    """FIRE's masses max(m_i, S_i / w2), w2 the MASS_QUANTILE quantile of S_i / m_i (m0).
-
-    ``stiff`` is the summed contact stiffness S_i of each particle, ``mass`` the
-    physical one, both (N,); particles without contacts are left out of the
-    quantile and keep their mass.
-    """
-    ratio = stiff / mass
-    touching = ratio[ratio > 0.0]
-    if touching.shape[0] == 0:
-        return mass.copy()
-    w2 = np.quantile(touching, MASS_QUANTILE)
-    return np.maximum(mass, stiff / w2)
 
 
 @jit
