@@ -147,4 +147,3 @@ def test_newton_stops_where_it_cannot_go_on():
     )
     assert not result.converged and result.iterations == 0
     np.testing.assert_array_equal(pos, [[2.0, 5.0]])
-
