@@ -7,8 +7,8 @@ P <= 0 a half step back, v = 0, a smaller step and alpha reset; the step only
 grows after ``N_DELAY`` positive steps, and the first ``N_DELAY`` steps never
 shrink it.  Parameters as in LAMMPS's ``min_style fire``.  Undamped forces (the
 dissipation is irrelevant at rest and slows FIRE down).  Converged when
-max_i |F_i| / (m_i g) <= force_tol.  A disk without contacts keeps its velocity
-through a stop: it is in free fall (docs/performance.md#free-fall-in-fire).
+max_i |F_i| / (m_i g) <= force_tol.  A disk falling without contacts keeps its
+velocity through a stop (docs/performance.md#free-fall-in-fire).
 """
 
 import numpy as np
@@ -96,10 +96,11 @@ def run_fire(grains, box, law, skin, rule, stop):
             if step >= N_DELAY:
                 dt = max(dt * F_DEC, dt_min)
                 alpha = ALPHA_START
-            # half a step back and stop: the minimum was passed; but a disk without
-            # contacts (its force is its weight alone, exactly) is in free fall and falls on
+            # half a step back and stop: the minimum was passed; but a disk falling
+            # without contacts (its force is its weight alone, exactly) falls on
             for i in range(n):
-                if force[i, 0] == 0.0 and force[i, 1] == -box.g * grains.mass[i]:
+                free = force[i, 0] == 0.0 and force[i, 1] == -box.g * grains.mass[i]
+                if free and vel[i, 1] < 0.0:
                     continue
                 pos[i, 0] -= 0.5 * dt * vel[i, 0]
                 pos[i, 1] -= 0.5 * dt * vel[i, 1]
