@@ -62,7 +62,11 @@ CASES = [
 
 
 def parse(text: str):
-    """A --protocol value: a number (YAML would read 1e-3 as a string), else YAML."""
+    """A --protocol value: an integer, a number (YAML would read 1e-3 as a string), else YAML."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
     try:
         return float(text)
     except ValueError:

@@ -390,7 +390,7 @@ class Protocol:
             f"must be in (0, 0.1) or null (no continuation), got {self.settle_deformation}",
         )
         _require(
-            self.bottom_substeps in (1, 2, 3),
+            isinstance(self.bottom_substeps, int) and self.bottom_substeps in (1, 2, 3),
             "protocol.bottom_substeps",
             f"must be 1 (no sub-cycling), 2 or 3, got {self.bottom_substeps}",
         )

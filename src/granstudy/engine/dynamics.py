@@ -255,17 +255,28 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
         # first half kick and drift, tracking the displacement since the last list build
         disp = 0.0
         half_dt = 0.5 * dt
-        for i in range(n):
-            h = half_dt * inv_mass[i]
-            vel[i, 0] += h * force[i, 0]
-            vel[i, 1] += h * force[i, 1]
-            if split and in_wall_list[i]:
-                continue  # drifts in the substeps below
-            pos[i, 0] += dt * vel[i, 0]
-            pos[i, 1] += dt * vel[i, 1]
-            dx = pos[i, 0] - ref[i, 0]
-            dz = pos[i, 1] - ref[i, 1]
-            disp = max(disp, dx * dx + dz * dz)
+        if not split:  # the plain loop kept apart, without a test per disk
+            for i in range(n):
+                h = half_dt * inv_mass[i]
+                vel[i, 0] += h * force[i, 0]
+                vel[i, 1] += h * force[i, 1]
+                pos[i, 0] += dt * vel[i, 0]
+                pos[i, 1] += dt * vel[i, 1]
+                dx = pos[i, 0] - ref[i, 0]
+                dz = pos[i, 1] - ref[i, 1]
+                disp = max(disp, dx * dx + dz * dz)
+        else:
+            for i in range(n):
+                h = half_dt * inv_mass[i]
+                vel[i, 0] += h * force[i, 0]
+                vel[i, 1] += h * force[i, 1]
+                if in_wall_list[i]:
+                    continue  # drifts in the substeps below
+                pos[i, 0] += dt * vel[i, 0]
+                pos[i, 1] += dt * vel[i, 1]
+                dx = pos[i, 0] - ref[i, 0]
+                dz = pos[i, 1] - ref[i, 1]
+                disp = max(disp, dx * dx + dz * dz)
         if split:
             sub = step_from_bounds(wall_w2, wall_q, step_rule)
             n_sub = min(int(np.ceil(dt / sub)), step_rule.bottom_substeps) if sub < dt else 1
