@@ -9,7 +9,8 @@ medians of ``--repeats`` timings:
 - ``build_pairs`` (cell sort and Verlet list) per call, likewise;
 - one damped step at a fixed dt (kicks, drift, forces, step bookkeeping), from a
   fixed run of ``--steps`` steps;
-- a FIRE step, from a quench of the same pile shaken by small random velocities.
+- the quench's time per FIRE step (whole quenches of packings, Newton's steps
+  included: since the Newton polish this is more than a FIRE step alone).
 
     python benchmarks/bench_step.py [--repeats 5] [--steps 5000]
 
@@ -158,7 +159,7 @@ def main() -> None:
         f"= {t_step / n * 1e9:.1f} ns per particle-step"
     )
     print(
-        f"one FIRE step (whole quenches, seeds 0-{args.repeats - 1}): "
+        f"quench per FIRE step, Newton included (whole quenches, seeds 0-{args.repeats - 1}): "
         f"{statistics.median(t_quench) * 1e6:.1f} us"
     )
 
