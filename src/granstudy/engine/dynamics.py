@@ -93,6 +93,12 @@ def fastest_period(grains, box, law, skin):
 
 
 @jit
+def _within_substeps(dt, wall_w2, wall_q, rule):
+    """``dt`` cut to what ``rule.bottom_substeps`` substeps of the bottom's own bound cover."""
+    return min(dt, rule.bottom_substeps * step_from_bounds(wall_w2, wall_q, rule))
+
+
+@jit
 def _wall_force_on(i, grains, box, law, skin):
     """The bottom's force on disk i with its bounds (:func:`.forces.bottom_force`)."""
     return bottom_force(
@@ -240,7 +246,7 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
     step = 0
     dt = choose_dt(stiff, mass, qmax, step_rule)
     if split:
-        dt = min(dt, step_rule.bottom_substeps * step_from_bounds(wall_w2, wall_q, step_rule))
+        dt = _within_substeps(dt, wall_w2, wall_q, step_rule)
     ke = kinetic_energy(vel, mass) / n
     residual = np.nan
     min_dt = dt
@@ -336,4 +342,4 @@ def run_dynamics(grains, box, law, skin, step_rule, stop):
                     )
         dt = step_from_bounds(w2, qmax, step_rule)
         if split:
-            dt = min(dt, step_rule.bottom_substeps * step_from_bounds(wall_w2, wall_q, step_rule))
+            dt = _within_substeps(dt, wall_w2, wall_q, step_rule)
