@@ -1,0 +1,228 @@
+"""Frictional contact forces and torques: Hertz normal forces plus the tangential law.
+
+The normal force of a contact is the frictionless one (:mod:`.forces`):
+F_n = max(0, K delta^(3/2) - gamma m_eff v_n).  Beside it acts the tangential
+force of :func:`.tangential.tangential_force` (LAMMPS's ``gran/hertz/history``),
+with
+
+- a = sqrt(R_eff delta) = K sqrt(delta) / k, k the Hertz constant of the pairs or
+  of the bottom;
+- k_t = ``friction.stiffness_ratio`` k, gamma_t = ``friction.damping_ratio`` gamma
+  (the pairs' or the bottom's gamma; 0 in the static forces);
+- Coulomb's limit mu F_n, ``friction.mu`` for pairs and ``friction.bottom_mu`` at
+  the bottom.
+
+The relative velocity of the surfaces at a contact of a and b is
+v_a - v_b - (r_a omega_a + r_b omega_b) t with its normal part removed, t = (-n_z,
+n_x), n the unit normal from b to a (docs/model.md#friction).  A contact's
+tangential force f_t = f_s . t turns both disks by -r f_t (the lever arm is the
+radius, as in LAMMPS).
+
+Besides the forces, every evaluation returns the adaptive step's bounds (as
+:func:`.forces.compute_forces` with ``bounds``).  The stiffness bound takes the
+rotations in: by Gershgorin's theorem, in the coordinates (x, z, r theta) a
+contact of tangential stiffness S_t = a k_t adds S_n + 2 S_t to the bound of the
+translations of each disk and 2 S_t r^2 / I to that of its rotation; ``out.stiff``
+holds, per disk, the larger of the two times its mass (as the frictionless
+``stiff``, which :func:`.dynamics.choose_dt` divides by the mass).
+"""
+
+import numpy as np
+
+from ._jit import jit
+from .hertz import bottom_contact, bottom_pieces, hertz, pair_geometry
+from .records import PAIR_K, PAIR_MEFF, PAIR_Q
+from .tangential import tangential_force
+
+
+@jit
+def contact_constants(friction, k, gamma, mu):
+    """The constants of one kind of contact: (k, k_t, gamma, gamma_t, mu).
+
+    ``k`` and ``gamma`` are the pairs' or the bottom's Hertz constant and normal
+    damping, ``mu`` their Coulomb coefficient.
+    """
+    return k, friction.stiffness_ratio * k, gamma, friction.damping_ratio * gamma, mu
+
+
+@jit
+def contact_force(constants, geometry, motion, xi, c, dt, update):
+    """The force of one touching contact on its first body, and its bounds.
+
+    Parameters
+    ----------
+    constants : tuple
+        :func:`contact_constants`.
+    geometry : tuple
+        (nx, nz, overlap > 0, K, m_eff): the unit normal into the first body, delta
+        (d), the Hertz constant (m0 g / d^(3/2)) and the effective mass (m0).
+    motion : tuple
+        (dvx, dvz, spin): the first body's velocity less the second's (sqrt(g d))
+        and r_a omega_a + r_b omega_b (sqrt(g d)).
+    xi, c, dt, update
+        The displacements and the contact's row, as :func:`.tangential.tangential_force`.
+
+    Returns
+    -------
+    fx, fz : float
+        The total force (m0 g).
+    fn, ft : float
+        Its normal and tangential components (ft along t = (-n_z, n_x)).
+    sliding : bool
+    stiffness, tangential_stiffness : float
+        dF_n / d(delta) and S_t = a k_t (m0 g / d).
+    """
+    k, kt, gamma, gamma_t, mu = constants
+    nx, nz, overlap, kk, meff = geometry
+    dvx, dvz, spin = motion
+    vn = dvx * nx + dvz * nz
+    vtx = dvx - vn * nx + spin * nz
+    vtz = dvz - vn * nz - spin * nx
+    fe, kl = hertz(kk, overlap)
+    fn = max(fe - gamma * meff * vn, 0.0)
+    scale = kk * np.sqrt(overlap) / k
+    fsx, fsz, sliding = tangential_force(
+        xi, c, (nx, nz), (vtx, vtz), scale, kt, meff * gamma_t, mu * fn, dt, update
+    )
+    ft = nx * fsz - nz * fsx
+    return fn * nx + fsx, fn * nz + fsz, fn, ft, sliding, kl, scale * kt
+
+
+@jit
+def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, out, dt, update):
+    """Total force and torque on every disk (contacts, bottom, gravity), and the step's bounds.
+
+    Parameters
+    ----------
+    grains : records.Grains
+    spins : records.Spins
+        The angular velocities (the tangential velocities and damping) and moments of
+        inertia (the stiffness bound).
+    box : records.Box
+    law : records.Law
+        The Hertz constants and normal damping; gamma = 0 gives the static forces
+        (no tangential damping either).
+    friction : records.Friction
+    lists : records.Lists
+        The Verlet and bottom lists (unsorted: i < j).
+    xi : float64 (P, 2)
+        The listed pairs' tangential displacements (d), row p for pair p; updated in
+        place (grown, projected, cut at sliding, zeroed for pairs apart).
+    bottom_xi : float64 (N * B, 2)
+        The bottom contacts' displacements, row i B + a for disk i on piece a.
+    out : records.FrictionForces
+        Output: force (m0 g), stiffness bound (m0 g / d, see module doc), torque
+        (m0 g d).
+    dt : float
+        The step the displacements grow over (with ``update``).
+    update : bool
+        Grow and project the displacements (the step of a run), or only evaluate.
+
+    Returns
+    -------
+    max_overlap, qmax : float
+        As :func:`.forces.compute_forces` with bounds.
+    """
+    mass, radius = grains.mass, grains.radius
+    force, stiff, torque = out.force, out.stiff, out.torque
+    n = mass.shape[0]
+    spin_stiff = np.zeros(n)
+    for i in range(n):
+        force[i, 0] = 0.0
+        force[i, 1] = -mass[i] * box.g
+        torque[i] = 0.0
+        stiff[i] = 0.0
+    max_ov, qmax = _pair_forces(
+        grains, spins, box, law, friction, lists, xi, out, spin_stiff, dt, update
+    )
+    ov, q = _bottom_forces(
+        grains, spins, box, law, friction, lists, bottom_xi, out, spin_stiff, dt, update
+    )
+    for i in range(n):
+        rotation = spin_stiff[i] * radius[i] * radius[i] * mass[i] / spins.inertia[i]
+        stiff[i] = max(stiff[i], rotation)
+    return max(max_ov, ov), max(qmax, q)
+
+
+@jit
+def _pair_forces(grains, spins, box, law, friction, lists, xi, out, spin_stiff, dt, update):
+    """The pairs' part of :func:`frictional_forces`; ``spin_stiff`` (N,) gets the rotation bound."""
+    pos, vel, radius = grains.pos, grains.vel, grains.radius
+    omega = spins.omega
+    force, stiff, torque = out.force, out.stiff, out.torque
+    pair_idx, pair_par = lists.pair_idx, lists.pair_par
+    constants = contact_constants(friction, law.stiffness, law.gamma, friction.mu)
+    max_ov = qmax = 0.0
+    for p in range(lists.n_pairs):
+        i, j, dx, dz, d, overlap = pair_geometry(p, pos, pair_idx, pair_par, box.width)
+        dvx = vel[i, 0] - vel[j, 0]
+        dvz = vel[i, 1] - vel[j, 1]
+        if dvx * dx + dvz * dz < 0.0:
+            qmax = max(qmax, (dvx * dvx + dvz * dvz) * pair_par[p, PAIR_Q])
+        if not overlap > 0.0:
+            xi[p, 0] = 0.0
+            xi[p, 1] = 0.0
+            continue
+        geometry = (dx / d, dz / d, overlap, pair_par[p, PAIR_K], pair_par[p, PAIR_MEFF])
+        motion = (dvx, dvz, radius[i] * omega[i] + radius[j] * omega[j])
+        fx, fz, _, ft, _, kl, st = contact_force(constants, geometry, motion, xi, p, dt, update)
+        force[i, 0] += fx
+        force[i, 1] += fz
+        force[j, 0] -= fx
+        force[j, 1] -= fz
+        torque[i] -= radius[i] * ft
+        torque[j] -= radius[j] * ft
+        stiff[i] += kl + 2.0 * st
+        stiff[j] += kl + 2.0 * st
+        spin_stiff[i] += 2.0 * st
+        spin_stiff[j] += 2.0 * st
+        max_ov = max(max_ov, overlap)
+    return max_ov, qmax
+
+
+@jit
+def _bottom_forces(
+    grains, spins, box, law, friction, lists, bottom_xi, out, spin_stiff, dt, update
+):
+    """The bottom's part of :func:`frictional_forces` (the disks of the bottom list)."""
+    pos, vel, mass, radius = grains.pos, grains.vel, grains.mass, grains.radius
+    force, stiff, torque = out.force, out.stiff, out.torque
+    constants = contact_constants(
+        friction, law.bottom_stiffness, law.bottom_gamma, friction.bottom_mu
+    )
+    pieces = bottom_pieces(box.arcs)
+    max_ov = qmax = 0.0
+    for b in range(lists.n_bottom):
+        i = lists.bottom_idx[b]
+        r = radius[i]
+        if pos[i, 1] - r - box.bottom_top > lists.skin:
+            continue
+        vx = vel[i, 0]
+        vz = vel[i, 1]
+        for a in range(pieces):
+            c = i * pieces + a
+            overlap, nx, nz, kk = bottom_contact(
+                pos[i, 0], pos[i, 1], r, box.width, law.bottom_stiffness, box.arcs, a
+            )
+            if nx == 0.0 and nz == 0.0:
+                bottom_xi[c, 0] = 0.0
+                bottom_xi[c, 1] = 0.0
+                continue
+            if vx * nx + vz * nz < 0.0 and overlap > -lists.skin:
+                qmax = max(qmax, (vx * vx + vz * vz) * (kk / mass[i]) ** 4)
+            if not overlap > 0.0:
+                bottom_xi[c, 0] = 0.0
+                bottom_xi[c, 1] = 0.0
+                continue
+            geometry = (nx, nz, overlap, kk, mass[i])
+            motion = (vx, vz, r * spins.omega[i])
+            fx, fz, _, ft, _, kl, st = contact_force(
+                constants, geometry, motion, bottom_xi, c, dt, update
+            )
+            force[i, 0] += fx
+            force[i, 1] += fz
+            torque[i] -= r * ft
+            stiff[i] += kl + 2.0 * st
+            spin_stiff[i] += 2.0 * st
+            max_ov = max(max_ov, overlap)
+    return max_ov, qmax

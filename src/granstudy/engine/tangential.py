@@ -1,0 +1,130 @@
+"""The tangential force of one contact, and the contacts' memory of it across list builds.
+
+The law is LAMMPS's ``gran/hertz/history`` (and ``fix wall/gran hertz/history``),
+the Cundall-Strack spring with Hertz scaling (docs/model.md#friction):
+
+- the tangential displacement xi, a vector in the plane, grows by v_t dt at every
+  force evaluation that updates it, v_t the relative velocity of the two surfaces at
+  the contact, and is then projected into the current tangent plane (the contact
+  has turned: LAMMPS's "rotate shear displacements", without rescaling the
+  magnitude);
+- the force is f_s = -a (k_t xi + m_eff gamma_t v_t), a = sqrt(R_eff delta) the
+  Hertz contact's scale (so that the tangential stiffness grows with the normal
+  one), k_t and gamma_t the tangential stiffness and damping;
+- above Coulomb's limit |f_s| > mu f_n the force is cut to mu f_n and xi rescaled to
+  give it (sliding);
+- a contact that opens forgets its xi.
+
+The kernels keep each pair's xi in an array beside the pair list while the list
+lasts; :func:`store_history` and :func:`load_history` carry it through a
+:class:`.records.History` when the list is rebuilt or the run ends.
+"""
+
+import numpy as np
+
+from ._jit import jit
+
+
+@jit
+def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
+    """The tangential force (fsx, fsz) of contact ``c`` and whether it slides.
+
+    Parameters
+    ----------
+    xi : float64 (M, 2)
+        The contacts' tangential displacements (d); row ``c`` is updated in place.
+    c : int
+        The contact's row.
+    normal : (float, float)
+        The contact normal (unit).
+    vt : (float, float)
+        The relative tangential velocity of the surfaces, of the first body against
+        the second (sqrt(g d)).
+    scale : float
+        a = sqrt(R_eff delta) (d).
+    kt, damp : float
+        k_t (m0 g / d^2) and m_eff gamma_t (m0 / sqrt(d/g) / d).
+    limit : float
+        mu f_n (m0 g).
+    dt : float
+        The time step the displacement grows over (sqrt(d/g)).
+    update : bool
+        Grow and project xi (every step of a run; not when the forces of a state are
+        only evaluated).
+
+    Returns
+    -------
+    fsx, fsz : float
+        The force on the first body (m0 g).
+    sliding : bool
+        |f_s| reached mu f_n (f_s and xi were cut back to the limit).
+    """
+    nx, nz = normal
+    vtx, vtz = vt
+    if update:
+        xi[c, 0] += vtx * dt
+        xi[c, 1] += vtz * dt
+    magnitude_sq = xi[c, 0] * xi[c, 0] + xi[c, 1] * xi[c, 1]
+    if update:
+        along_n = xi[c, 0] * nx + xi[c, 1] * nz
+        xi[c, 0] -= along_n * nx
+        xi[c, 1] -= along_n * nz
+    fsx = -scale * (kt * xi[c, 0] + damp * vtx)
+    fsz = -scale * (kt * xi[c, 1] + damp * vtz)
+    fs = np.sqrt(fsx * fsx + fsz * fsz)
+    if not fs > limit:
+        return fsx, fsz, False
+    if magnitude_sq == 0.0:
+        return 0.0, 0.0, True
+    ratio = limit / fs
+    lag = damp / kt  # the displacement the damping term stands for, per unit velocity
+    xi[c, 0] = ratio * (xi[c, 0] + lag * vtx) - lag * vtx
+    xi[c, 1] = ratio * (xi[c, 1] + lag * vtz) - lag * vtz
+    return ratio * fsx, ratio * fsz, True
+
+
+@jit
+def store_history(pair_idx, n_pairs, xi, history):
+    """Write the pairs' displacements ``xi`` (P, 2) into ``history``, replacing what it held.
+
+    Only contacts with xi != 0 are stored (a zero xi is the same as none).  Returns
+    False when a particle has more stored contacts than its row has slots (their xi
+    is then lost; :data:`.records.HISTORY_SLOTS` is chosen so that it cannot happen).
+    """
+    partner, stored = history.partner, history.pair
+    partner[:, :] = -1
+    slots = partner.shape[1]
+    fits = True
+    for p in range(n_pairs):
+        if xi[p, 0] == 0.0 and xi[p, 1] == 0.0:
+            continue
+        i = pair_idx[p, 0]
+        s = 0
+        while s < slots and partner[i, s] >= 0:
+            s += 1
+        if s == slots:
+            fits = False
+            continue
+        partner[i, s] = pair_idx[p, 1]
+        stored[i, s, 0] = xi[p, 0]
+        stored[i, s, 1] = xi[p, 1]
+    return fits
+
+
+@jit
+def load_history(pair_idx, n_pairs, history, xi):
+    """The stored displacement of each listed pair into ``xi`` (P, 2); zero for new pairs."""
+    partner, stored = history.partner, history.pair
+    slots = partner.shape[1]
+    for p in range(n_pairs):
+        i = pair_idx[p, 0]
+        j = pair_idx[p, 1]
+        xi[p, 0] = 0.0
+        xi[p, 1] = 0.0
+        for s in range(slots):
+            if partner[i, s] == j:
+                xi[p, 0] = stored[i, s, 0]
+                xi[p, 1] = stored[i, s, 1]
+                break
+            if partner[i, s] < 0:
+                break
