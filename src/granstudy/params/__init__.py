@@ -11,12 +11,14 @@ an impossible parameter.  Types and unknown keys are the JSON schema's job
 radius large enough for its span) is checked here.
 
 One module a seam: :mod:`.base` (units, :class:`ConfigError`, the checks),
-:mod:`.bottom` (arcs, bottom, bottom layer), :mod:`.protocol` and :mod:`.scenario`
-(material and scenario); this package exports them all.
+:mod:`.bottom` (arcs, bottom, bottom layer), :mod:`.friction` (the contacts' friction),
+:mod:`.protocol` and :mod:`.scenario` (material and scenario); this package exports them
+all.
 """
 
 from .base import ARC_SENSES, BOTTOM_SHAPES, M0, R0, SCENARIO_NAME, ConfigError, G
 from .bottom import Arc, Bottom, BottomLayer
+from .friction import Friction
 from .protocol import Protocol
 from .scenario import Material, Scenario
 
@@ -30,6 +32,7 @@ __all__ = [
     "Bottom",
     "BottomLayer",
     "ConfigError",
+    "Friction",
     "G",
     "Material",
     "Protocol",

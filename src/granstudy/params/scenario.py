@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 from .base import M0, R0, SCENARIO_NAME, G, floatify, require
 from .bottom import Bottom, BottomLayer
+from .friction import Friction
 from .protocol import Protocol
 
 
@@ -67,8 +68,8 @@ class Scenario:
         The first seed (config ``seeds: {first, count}``; ``realizations: N`` is
         seeds 0 .. N - 1).  A variant that must not share realizations with its base
         takes its own range.
-    bottom, material, protocol, bottom_layer
-        See the respective classes.
+    bottom, material, protocol, bottom_layer, friction
+        See the respective classes.  ``friction`` defaults to none (``mu = 0``).
     """
 
     name: str
@@ -82,6 +83,7 @@ class Scenario:
     material: Material = field(default_factory=Material)
     protocol: Protocol = field(default_factory=Protocol)
     bottom_layer: BottomLayer | None = None
+    friction: Friction = field(default_factory=Friction)
 
     def __post_init__(self) -> None:
         floatify(self)
@@ -176,6 +178,11 @@ class Scenario:
         return self.material.damping * self.bottom.damping_ratio
 
     @property
+    def frictional(self) -> bool:
+        """True when any contact has friction: ``friction.mu`` or the bottom's coefficient > 0."""
+        return self.friction.mu > 0 or self.friction.bottom_coefficient > 0
+
+    @property
     def largest_radius(self) -> float:
         """The largest radius any disk of this scenario can have (d)."""
         if self.bottom_layer is None:
@@ -187,7 +194,10 @@ class Scenario:
 
         ``realizations`` and ``first_seed`` are left out: they say which packings a
         study makes, not how one is made, so adding realizations leaves existing
-        packings valid.
+        packings valid.  A frictionless scenario (:attr:`frictional` false) has no
+        ``friction`` section: its string is the one from before friction existed, and
+        the workflow keeps its packings.  A frictional one has all four numbers, the
+        bottom's coefficient resolved.
         """
         fields = dataclasses.asdict(self)
         fields.pop("realizations")
@@ -208,4 +218,10 @@ class Scenario:
         # (and the workflow keeps them): no fillets is the bottom as it was before
         if fields["bottom"]["fillet_radius"] is None:
             del fields["bottom"]["fillet_radius"]
+        # so is no friction: the frictionless model as it was; friction with its bottom
+        # coefficient resolved, so that bottom_mu: null and bottom_mu = mu are one physics
+        if self.frictional:
+            fields["friction"]["bottom_mu"] = self.friction.bottom_coefficient
+        else:
+            del fields["friction"]
         return json.dumps(fields, sort_keys=True)
