@@ -22,9 +22,22 @@ import jsonschema
 import yaml
 
 from . import sweeps as sweeps_
-from .params import Arc, Bottom, BottomLayer, ConfigError, Material, Protocol, Scenario
+from .params import (
+    Arc,
+    Bottom,
+    BottomLayer,
+    ConfigError,
+    Friction,
+    Material,
+    Protocol,
+    Scenario,
+)
 
 SCHEMA_RESOURCE = "config.schema.yaml"
+
+#: Sections of a scenario entry that merge into the defaults' key by key (every other key
+#: replaces the default's as a whole).
+MERGED_SECTIONS = ("protocol", "friction")
 
 #: libyaml's parser where PyYAML has it (ten times faster: a simulate job reads its
 #: scenario file and the schema at start-up), else PyYAML's own.  Both are safe loaders.
@@ -161,7 +174,7 @@ def expand_sweeps(config: dict[str, Any]) -> None:
 
 
 def merged_entry(config: dict[str, Any], name: str) -> dict[str, Any]:
-    """The scenario's entry with the defaults filled in (protocol merges key by key)."""
+    """The scenario's entry with the defaults filled in (``MERGED_SECTIONS`` key by key)."""
     if name not in config.get("scenarios", {}):
         known = ", ".join(sorted(config.get("scenarios", {})))
         raise ConfigError(f"unknown scenario {name!r}; defined: {known}")
@@ -176,8 +189,8 @@ def merged_entry(config: dict[str, Any], name: str) -> dict[str, Any]:
         if count in own:
             entry.pop("seeds" if count == "realizations" else "realizations", None)
     for key, value in own.items():
-        if key == "protocol":
-            entry.setdefault("protocol", {}).update(value)
+        if key in MERGED_SECTIONS:
+            entry.setdefault(key, {}).update(copy.deepcopy(value))
         else:
             entry[key] = copy.deepcopy(value)
     return entry
@@ -224,6 +237,7 @@ def scenario(config: dict[str, Any], name: str) -> Scenario:
             )
         material = Material(**{k: entry[k] for k in ("deformation", "damping") if k in entry})
         protocol = Protocol(**entry.get("protocol", {}))
+        friction = Friction(**entry.get("friction", {}))
         radius = entry.get("radius", {})
         kwargs: dict[str, Any] = {
             k: entry[k] for k in ("n_particles", "width", "realizations") if k in entry
@@ -241,6 +255,7 @@ def scenario(config: dict[str, Any], name: str) -> Scenario:
             material=material,
             protocol=protocol,
             bottom_layer=layer,
+            friction=friction,
             **kwargs,
         )
     except ConfigError as err:

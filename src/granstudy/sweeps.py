@@ -57,7 +57,7 @@ class Axis:
     ----------
     path : str
         Dotted field path in a scenario entry (``deformation``, ``radius.max``,
-        ``protocol.gas_speed``, ``bottom``).
+        ``protocol.gas_speed``, ``friction.mu``, ``bottom``).
     values : tuple
         The values, in order.
     labels : tuple of str

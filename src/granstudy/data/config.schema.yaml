@@ -3,8 +3,8 @@ title: granstudy configuration
 description: >
   The study's configuration. Units: lengths in mean particle diameters d, time in
   sqrt(d/g), mass in m0 (disk of radius 0.5), forces in m0 g. A scenario entry
-  overrides `defaults`; `protocol` merges key by key, every other key (bottom
-  included) replaces the default as a whole.
+  overrides `defaults`; `protocol` and `friction` merge key by key, every other key
+  (bottom included) replaces the default as a whole.
 type: object
 additionalProperties: false
 required: [scenarios]
@@ -120,8 +120,8 @@ $defs:
         minProperties: 1
         description: >-
           scenario field path (e.g. deformation, radius.max, bottom.stiffness_ratio,
-          protocol.gas_speed) -> a list of values, or {values, labels} for values that
-          are not numbers
+          protocol.gas_speed, friction.mu) -> a list of values, or {values, labels} for
+          values that are not numbers
         additionalProperties:
           oneOf:
             - {type: array, minItems: 1}
@@ -230,6 +230,38 @@ $defs:
           n_particles: {type: integer, minimum: 1, description: "disks in the row (part of N)"}
           radius: {$ref: "#/$defs/range"}
       protocol: {$ref: "#/$defs/protocol"}
+      friction: {$ref: "#/$defs/friction"}
+  friction:
+    type: object
+    additionalProperties: false
+    description: >-
+      tangential friction at the contacts (LAMMPS gran/hertz/history); none by default
+    properties:
+      mu:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: >-
+          Coulomb coefficient of the disk-disk contacts (the tangential force is at most mu f_n); 0: frictionless
+      bottom_mu:
+        type: [number, "null"]
+        minimum: 0
+        default: null
+        description: "Coulomb coefficient of the disk-bottom contacts; null: mu"
+      tangential_stiffness_ratio:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.2857142857142857
+        description: >-
+          k_t / k, the tangential spring constant in units of the normal Hertz constant
+          (the bottom's for its contacts); 2/7 is LAMMPS's default
+      tangential_damping_ratio:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: >-
+          gamma_t / gamma, the tangential damping in units of the normal damping (the
+          bottom's for its contacts); 1/2 is LAMMPS's default
   protocol:
     type: object
     additionalProperties: false
