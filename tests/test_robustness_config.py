@@ -63,6 +63,14 @@ BAD = {
         ["scenarios:\n  s:\n    bottom: {shape: wavy}\n"],
         ["scenarios.s.bottom.shape: 'wavy' is not one of ['flat', 'arcs']"],
     ),
+    "negative friction coefficient": (
+        ["scenarios:\n  s:\n    friction: {mu: -0.5}\n"],
+        ["scenarios.s.friction.mu: -0.5 is less than the minimum of 0"],
+    ),
+    "non-finite friction coefficient in the defaults": (
+        ["defaults:\n  friction: {mu: .nan}\nscenarios:\n  s: {}\n"],
+        ["scenarios.s.friction.mu: must be a finite number >= 0 (0: frictionless), got nan"],
+    ),
 }
 
 
