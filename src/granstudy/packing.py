@@ -83,6 +83,11 @@ class Packing:
     max_residual : float
         max_i |net force_i| / (m_i g), computed from the contact list.
     log : RunLog
+    angle : float64 (N,) or None
+        Frictional packings: the disks' angles (rad, counterclockwise in (x, z)); then
+        ``contacts`` is a :class:`~granstudy.engine.records.FrictionalContactList`.
+    max_torque_residual : float
+        Frictional packings: max_i |net torque_i| / (m_i g d); nan otherwise.
     """
 
     scenario: Scenario
@@ -95,6 +100,8 @@ class Packing:
     contacts: ContactList
     max_residual: float
     log: RunLog = field(repr=False)
+    angle: np.ndarray | None = None
+    max_torque_residual: float = float("nan")
 
 
 def fixed_step_rules(protocol: Protocol, dt: float, steps: int) -> tuple[StepRule, StopRule]:
@@ -173,11 +180,15 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
     """
     if seed < 0:
         raise PackingError(f"seed must be >= 0, got {seed}")
+    if scenario.frictional:
+        from .friction_packing import make_frictional_packing  # the frictional protocol
+
+        return make_frictional_packing(scenario, seed)
     proto = scenario.protocol
     state = initial_state(scenario, seed)
     profile = BottomProfile.from_bottom(scenario.bottom, scenario.width)
     grains, box, law = kernel_records(scenario, state, profile)
-    stop = _stop_rule(scenario, profile, float(np.min(state.radius)))
+    stop = stop_rule(scenario, profile, float(np.min(state.radius)))
 
     tic = time.perf_counter()
     settle_law = contact_law(scenario, settling=True)
@@ -220,7 +231,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
     )
 
 
-def _stop_rule(scenario: Scenario, profile: BottomProfile, smallest_radius: float) -> StopRule:
+def stop_rule(scenario: Scenario, profile: BottomProfile, smallest_radius: float) -> StopRule:
     """When the settling dynamics stop (and, with their fields, the guards FIRE keeps)."""
     proto = scenario.protocol
     if proto.quench:

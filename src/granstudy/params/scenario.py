@@ -107,6 +107,20 @@ class Scenario:
             "radius",
             f"inverted range: min {self.radius_min} > max {self.radius_max}",
         )
+        if self.frictional:  # the frictional protocol (docs/protocol.md#friction) has neither
+            proto = self.protocol
+            require(
+                proto.bottom_substeps == 1,
+                "protocol.bottom_substeps",
+                f"frictional grains (friction.mu > 0) are not sub-cycled: must be 1, got "
+                f"{proto.bottom_substeps}",
+            )
+            require(
+                proto.settle_deformation is None and proto.settle_stiffness_ratio is None,
+                "protocol.settle_deformation",
+                "frictional grains (friction.mu > 0) settle at their own stiffness: leave "
+                "protocol.settle_deformation and protocol.settle_stiffness_ratio unset",
+            )
         r_big = self.largest_radius
         cell = 2 * r_big + self.protocol.skin
         require(

@@ -1,0 +1,204 @@
+"""The packing protocol of frictional grains (docs/protocol.md#friction).
+
+The same gas, the same settling criteria and the same verification as the
+frictionless protocol (:mod:`granstudy.packing`), with the frictional engine:
+
+1. settle: damped dynamics with rotations
+   (:func:`granstudy.engine.friction_dynamics.run_frictional_dynamics`), every
+   contact's tangential displacement carried through;
+2. quench: FIRE over positions and angles
+   (:func:`granstudy.engine.friction_fire.run_frictional_fire`) until the net force
+   on every disk is below ``force_tol`` m g and its net torque below ``force_tol``
+   m g d, the tangential springs elastic while they stick and sliding at Coulomb's
+   limit;
+3. verify from the contact list: both residuals, and |f_t| <= mu f_n at every
+   contact.
+
+There is no Newton polish (its Hessian has no tangential springs) and no rescue:
+a quench that spends ``protocol.max_quench_steps`` raises :class:`PackingError`
+with the seed, the residual reached and the field to change.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .engine import dynamics as dyn
+from .engine.friction_contacts import frictional_contact_list
+from .engine.friction_dynamics import run_frictional_dynamics
+from .engine.friction_fire import run_frictional_fire
+from .engine.hertz import bottom_pieces
+from .engine.neighbours import wrap_x
+from .engine.records import (
+    FireRule,
+    Friction,
+    FrictionalContactList,
+    Spins,
+    StepRule,
+    empty_history,
+    make,
+)
+from .failures import PackingError, raise_for
+from .gas import initial_state
+from .geometry import BottomProfile
+from .packing import Packing, RunLog, kernel_records, stop_rule
+from .params import Scenario
+from .quench import FIRE_STEPS_PER_PERIOD
+from .statics import static_residual, torque_residual
+
+#: Coulomb's |f_t| <= mu f_n is verified to this relative rounding.
+COULOMB_ROUNDING = 1e-12
+#: The moment of inertia of a disk is this times m r^2: the grains are spheres in a plane
+#: (their masses go as r^3; docs/model.md#friction).
+INERTIA_FACTOR = 0.4
+
+
+def friction_record(scenario: Scenario) -> Friction:
+    """The scenario's friction as the kernels take it."""
+    f = scenario.friction
+    return make(
+        Friction,
+        mu=f.mu,
+        bottom_mu=f.bottom_coefficient,
+        stiffness_ratio=f.tangential_stiffness_ratio,
+        damping_ratio=f.tangential_damping_ratio,
+    )
+
+
+def sphere_spins(radius: np.ndarray, mass: np.ndarray) -> Spins:
+    """Disks at rest at angle 0, with the moment of inertia 2/5 m r^2 of spheres."""
+    n = len(radius)
+    return make(
+        Spins, angle=np.zeros(n), omega=np.zeros(n), inertia=INERTIA_FACTOR * mass * radius**2
+    )
+
+
+def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
+    """Make, verify and return one static frictional packing (see module doc).
+
+    Raises
+    ------
+    PackingError
+        If the dynamics blow up, the quench does not converge within its budget, or
+        the packing fails its verification.
+    """
+    proto = scenario.protocol
+    state = initial_state(scenario, seed)
+    profile = BottomProfile.from_bottom(scenario.bottom, scenario.width)
+    grains, box, law = kernel_records(scenario, state, profile)
+    spins = sphere_spins(state.radius, state.mass)
+    friction = friction_record(scenario)
+    history = empty_history(len(state.radius), bottom_pieces(box.arcs))
+    stop = stop_rule(scenario, profile, float(np.min(state.radius)))
+    step_rule = make(
+        StepRule,
+        fixed_dt=proto.time_step if proto.time_step is not None else 0.0,
+        dt_max=proto.dt_max,
+        steps_per_period=proto.steps_per_period,
+        steps_per_collision=proto.steps_per_collision,
+        bottom_substeps=1,
+    )
+    tic = time.perf_counter()
+    push = np.zeros_like(state.pos)
+    run = run_frictional_dynamics(
+        grains, spins, box, law, friction, history, push, proto.skin, step_rule, stop
+    )
+    raise_for(
+        run.status, "settling", run.time, run.steps, scenario, seed, run.max_overlap, run.lowest_z
+    )
+    if not proto.quench and run.status != dyn.DONE:
+        raise PackingError(
+            f"scenario {scenario.name!r}, seed {seed}: dynamics only did not reach force_tol = "
+            f"{proto.force_tol:g} (forces and torques) within max_time = {proto.max_time:g} "
+            f"(reached {run.residual:.3g}); raise protocol.max_time or switch protocol.quench on"
+        )
+    wall_settle = time.perf_counter() - tic
+    tic = time.perf_counter()
+    quench_steps = 0
+    if proto.quench:
+        quench_steps = _quench(
+            scenario, seed, (grains, spins, box, law, friction, history), stop, run
+        )
+    wall_quench = time.perf_counter() - tic
+    wrap_x(state.pos, scenario.width)
+    contacts = frictional_contact_list(grains, box, law, friction, history)
+    res, torque_res = _verify(scenario, seed, contacts, state.mass, state.radius)
+    log = RunLog(
+        run.time,
+        int(run.steps),
+        int(run.rebuilds),
+        run.status == dyn.DONE,
+        int(quench_steps),
+        wall_settle,
+        wall_quench,
+        float(run.kinetic_energy),
+        float(run.min_dt),
+    )
+    height = state.pos[:, 1] - profile.height(state.pos[:, 0])
+    return Packing(
+        scenario,
+        seed,
+        profile,
+        state.pos,
+        state.radius,
+        state.mass,
+        height,
+        contacts,
+        res,
+        log,
+        angle=spins.angle,
+        max_torque_residual=torque_res,
+    )
+
+
+def _quench(scenario: Scenario, seed: int, system: tuple, stop, run) -> int:
+    """FIRE over positions and angles to ``force_tol``, in place; returns its steps."""
+    proto = scenario.protocol
+    grains, spins, box, law, friction, history = system
+    rule = make(
+        FireRule,
+        dt_start=run.last_dt,
+        dt_max=proto.fire_dt_max,
+        steps_per_period=FIRE_STEPS_PER_PERIOD,
+    )
+    fire_stop = stop._replace(force_tol=proto.force_tol, max_steps=proto.max_quench_steps)
+    result = run_frictional_fire(
+        grains, spins, box, law, friction, history, proto.skin, rule, fire_stop
+    )
+    raise_for(result.status, "quench", run.time, result.steps, scenario, seed, result.max_overlap)
+    if result.status != dyn.DONE:
+        raise PackingError(
+            f"scenario {scenario.name!r}, seed {seed}: the frictional quench did not converge: "
+            f"after {result.steps} FIRE steps (protocol.max_quench_steps = "
+            f"{proto.max_quench_steps}) the residual (forces in m g, torques in m g d) is "
+            f"{result.residual:.3g} > force_tol = {proto.force_tol:g}; raise "
+            "protocol.max_quench_steps or loosen protocol.force_tol"
+        )
+    return int(result.steps)
+
+
+def _verify(
+    scenario: Scenario, seed: int, contacts: FrictionalContactList, mass, radius
+) -> tuple[float, float]:
+    """The force and torque residuals of the contact list; raises unless static and Coulomb."""
+    proto = scenario.protocol
+    res = static_residual(contacts, mass)
+    torque_res = torque_residual(contacts, mass, radius)
+    where = f"scenario {scenario.name!r}, seed {seed}: the final packing"
+    if not (res <= proto.force_tol and torque_res <= proto.force_tol):
+        raise PackingError(
+            f"{where} is not static: force residual {res:.3g}, torque residual "
+            f"{torque_res:.3g} (force_tol = {proto.force_tol:g})"
+        )
+    mu = np.where(contacts.b < 0, scenario.friction.bottom_coefficient, scenario.friction.mu)
+    excess = np.abs(contacts.ft) - mu * contacts.fn * (1 + COULOMB_ROUNDING)
+    if np.any(excess > 0):
+        worst = int(np.argmax(excess))
+        raise PackingError(
+            f"{where} breaks Coulomb's limit at contact {worst} ({contacts.a[worst]}, "
+            f"{contacts.b[worst]}): |ft| = {abs(contacts.ft[worst]):.17g} > mu fn = "
+            f"{mu[worst] * contacts.fn[worst]:.17g}"
+        )
+    return res, torque_res
