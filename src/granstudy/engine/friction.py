@@ -21,41 +21,48 @@ radius, as in LAMMPS).
 Besides the forces, every evaluation returns the adaptive step's bounds (as
 :func:`.forces.compute_forces` with ``bounds``).  The stiffness bound takes the
 rotations in: by Gershgorin's theorem, in the coordinates (x, z, r theta) a
-contact of tangential stiffness S_t = a k_t adds S_n + 2 S_t to the bound of the
-translations of each disk and 2 S_t r^2 / I to that of its rotation; ``out.stiff``
-holds, per disk, the larger of the two times its mass (as the frictionless
-``stiff``, which :func:`.dynamics.choose_dt` divides by the mass).
+contact of normal stiffness S_n and tangential stiffness S_t = a k_t bounds
+omega^2 of the translations of each of its disks by 2 (S_n + 2 S_t) / m and of
+its rotation by 2 (2 S_t) r^2 / I = 2 (5 S_t) / m for I = 2/5 m r^2.  Each
+contact adds the larger, max(S_n + 2 S_t, 5 S_t), to ``out.stiff`` (as the
+frictionless ``stiff``, which :func:`.dynamics.choose_dt` divides by the mass and
+doubles): a bound for moments of inertia >= 2/5 m r^2 (an infinite one freezes
+the rotation).  With k_t / k <= 1/2 (2/7 by default) it is S_n + 2 S_t.
 """
-
-import numpy as np
 
 from ._jit import jit
 from .hertz import bottom_contact, bottom_pieces, hertz, pair_geometry
 from .records import PAIR_K, PAIR_MEFF, PAIR_Q
 from .tangential import tangential_force
 
+#: A contact's bound on its disks' rotation, in units of S_t / m (module doc).
+ROTATION_BOUND = 5.0
+
 
 @jit
 def contact_constants(friction, k, gamma, mu):
-    """The constants of one kind of contact: (k, k_t, gamma, gamma_t, mu).
+    """The constants of one kind of contact: (2 / (3 k), k_t, gamma, gamma_t, mu).
+
+    2 / (3 k) turns the normal stiffness 1.5 K sqrt(delta) into a = K sqrt(delta) / k.
 
     ``k`` and ``gamma`` are the pairs' or the bottom's Hertz constant and normal
     damping, ``mu`` their Coulomb coefficient.
     """
-    return k, friction.stiffness_ratio * k, gamma, friction.damping_ratio * gamma, mu
+    return 2.0 / (3.0 * k), friction.stiffness_ratio * k, gamma, friction.damping_ratio * gamma, mu
 
 
 @jit
 def contact_force(constants, geometry, motion, xi, c, dt, update):
-    """The force of one touching contact on its first body, and its bounds.
+    """The force of one contact on its first body, and its bounds.
 
     Parameters
     ----------
     constants : tuple
         :func:`contact_constants`.
     geometry : tuple
-        (nx, nz, overlap > 0, K, m_eff): the unit normal into the first body, delta
-        (d), the Hertz constant (m0 g / d^(3/2)) and the effective mass (m0).
+        (nx, nz, overlap >= 0, K, m_eff): the unit normal into the first body, delta
+        (d; 0 for bodies apart, which gives exact zeros and zeroes xi), the Hertz
+        constant (m0 g / d^(3/2)) and the effective mass (m0).
     motion : tuple
         (dvx, dvz, spin): the first body's velocity less the second's (sqrt(g d))
         and r_a omega_a + r_b omega_b (sqrt(g d)).
@@ -72,15 +79,16 @@ def contact_force(constants, geometry, motion, xi, c, dt, update):
     stiffness, tangential_stiffness : float
         dF_n / d(delta) and S_t = a k_t (m0 g / d).
     """
-    k, kt, gamma, gamma_t, mu = constants
+    a_per_stiffness, kt, gamma, gamma_t, mu = constants
     nx, nz, overlap, kk, meff = geometry
     dvx, dvz, spin = motion
     vn = dvx * nx + dvz * nz
     vtx = dvx - vn * nx + spin * nz
     vtz = dvz - vn * nz - spin * nx
     fe, kl = hertz(kk, overlap)
-    fn = max(fe - gamma * meff * vn, 0.0)
-    scale = kk * np.sqrt(overlap) / k
+    damping = gamma * meff * vn if overlap > 0.0 else 0.0
+    fn = max(fe - damping, 0.0)
+    scale = kl * a_per_stiffness  # a = sqrt(R_eff delta) = K sqrt(delta) / k
     fsx, fsz, sliding = tangential_force(
         xi, c, (nx, nz), (vtx, vtz), scale, kt, meff * gamma_t, mu * fn, dt, update
     )
@@ -96,8 +104,8 @@ def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, o
     ----------
     grains : records.Grains
     spins : records.Spins
-        The angular velocities (the tangential velocities and damping) and moments of
-        inertia (the stiffness bound).
+        The angular velocities (the tangential velocities and damping); the moments of
+        inertia must be >= 2/5 m r^2 (the stiffness bound, see module doc).
     box : records.Box
     law : records.Law
         The Hertz constants and normal damping; gamma = 0 gives the static forces
@@ -123,30 +131,22 @@ def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, o
     max_overlap, qmax : float
         As :func:`.forces.compute_forces` with bounds.
     """
-    mass, radius = grains.mass, grains.radius
+    mass = grains.mass
     force, stiff, torque = out.force, out.stiff, out.torque
     n = mass.shape[0]
-    spin_stiff = np.zeros(n)
     for i in range(n):
         force[i, 0] = 0.0
         force[i, 1] = -mass[i] * box.g
         torque[i] = 0.0
         stiff[i] = 0.0
-    max_ov, qmax = _pair_forces(
-        grains, spins, box, law, friction, lists, xi, out, spin_stiff, dt, update
-    )
-    ov, q = _bottom_forces(
-        grains, spins, box, law, friction, lists, bottom_xi, out, spin_stiff, dt, update
-    )
-    for i in range(n):
-        rotation = spin_stiff[i] * radius[i] * radius[i] * mass[i] / spins.inertia[i]
-        stiff[i] = max(stiff[i], rotation)
+    max_ov, qmax = _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update)
+    ov, q = _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt, update)
     return max(max_ov, ov), max(qmax, q)
 
 
 @jit
-def _pair_forces(grains, spins, box, law, friction, lists, xi, out, spin_stiff, dt, update):
-    """The pairs' part of :func:`frictional_forces`; ``spin_stiff`` (N,) gets the rotation bound."""
+def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
+    """The pairs' part of :func:`frictional_forces`."""
     pos, vel, radius = grains.pos, grains.vel, grains.radius
     omega = spins.omega
     force, stiff, torque = out.force, out.stiff, out.torque
@@ -163,7 +163,8 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, spin_stiff, 
             xi[p, 0] = 0.0
             xi[p, 1] = 0.0
             continue
-        geometry = (dx / d, dz / d, overlap, pair_par[p, PAIR_K], pair_par[p, PAIR_MEFF])
+        inv_d = 1.0 / d
+        geometry = (dx * inv_d, dz * inv_d, overlap, pair_par[p, PAIR_K], pair_par[p, PAIR_MEFF])
         motion = (dvx, dvz, radius[i] * omega[i] + radius[j] * omega[j])
         fx, fz, _, ft, _, kl, st = contact_force(constants, geometry, motion, xi, p, dt, update)
         force[i, 0] += fx
@@ -172,18 +173,15 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, spin_stiff, 
         force[j, 1] -= fz
         torque[i] -= radius[i] * ft
         torque[j] -= radius[j] * ft
-        stiff[i] += kl + 2.0 * st
-        stiff[j] += kl + 2.0 * st
-        spin_stiff[i] += 2.0 * st
-        spin_stiff[j] += 2.0 * st
+        bound = max(kl + 2.0 * st, ROTATION_BOUND * st)
+        stiff[i] += bound
+        stiff[j] += bound
         max_ov = max(max_ov, overlap)
     return max_ov, qmax
 
 
 @jit
-def _bottom_forces(
-    grains, spins, box, law, friction, lists, bottom_xi, out, spin_stiff, dt, update
-):
+def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt, update):
     """The bottom's part of :func:`frictional_forces` (the disks of the bottom list)."""
     pos, vel, mass, radius = grains.pos, grains.vel, grains.mass, grains.radius
     force, stiff, torque = out.force, out.stiff, out.torque
@@ -222,7 +220,6 @@ def _bottom_forces(
             force[i, 0] += fx
             force[i, 1] += fz
             torque[i] -= r * ft
-            stiff[i] += kl + 2.0 * st
-            spin_stiff[i] += 2.0 * st
+            stiff[i] += max(kl + 2.0 * st, ROTATION_BOUND * st)
             max_ov = max(max_ov, overlap)
     return max_ov, qmax

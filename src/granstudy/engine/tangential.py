@@ -41,7 +41,7 @@ def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
         The relative tangential velocity of the surfaces, of the first body against
         the second (sqrt(g d)).
     scale : float
-        a = sqrt(R_eff delta) (d).
+        a = sqrt(R_eff delta) (d); 0 for bodies apart, whose xi is then zeroed.
     kt, damp : float
         k_t (m0 g / d^2) and m_eff gamma_t (m0 / sqrt(d/g) / d).
     limit : float
@@ -61,25 +61,35 @@ def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
     """
     nx, nz = normal
     vtx, vtz = vt
+    x0 = xi[c, 0]
+    z0 = xi[c, 1]
     if update:
-        xi[c, 0] += vtx * dt
-        xi[c, 1] += vtz * dt
-    magnitude_sq = xi[c, 0] * xi[c, 0] + xi[c, 1] * xi[c, 1]
-    if update:
-        along_n = xi[c, 0] * nx + xi[c, 1] * nz
-        xi[c, 0] -= along_n * nx
-        xi[c, 1] -= along_n * nz
-    fsx = -scale * (kt * xi[c, 0] + damp * vtx)
-    fsz = -scale * (kt * xi[c, 1] + damp * vtz)
-    fs = np.sqrt(fsx * fsx + fsz * fsz)
-    if not fs > limit:
+        x0 += vtx * dt
+        z0 += vtz * dt
+        along_n = x0 * nx + z0 * nz
+        px = x0 - along_n * nx
+        pz = z0 - along_n * nz
+    else:
+        px, pz = x0, z0
+    # apart (scale 0): no force, and the contact forgets; written as selects, not a branch
+    touching = scale > 0.0
+    px = px if touching else 0.0
+    pz = pz if touching else 0.0
+    fsx = -scale * (kt * px + damp * vtx)
+    fsz = -scale * (kt * pz + damp * vtz)
+    fs_sq = fsx * fsx + fsz * fsz
+    if not fs_sq > limit * limit:  # the common case needs no square root
+        xi[c, 0] = px
+        xi[c, 1] = pz
         return fsx, fsz, False
-    if magnitude_sq == 0.0:
+    if x0 == 0.0 and z0 == 0.0:  # LAMMPS: no displacement before the projection, no force
+        xi[c, 0] = px
+        xi[c, 1] = pz
         return 0.0, 0.0, True
-    ratio = limit / fs
+    ratio = limit / np.sqrt(fs_sq)
     lag = damp / kt  # the displacement the damping term stands for, per unit velocity
-    xi[c, 0] = ratio * (xi[c, 0] + lag * vtx) - lag * vtx
-    xi[c, 1] = ratio * (xi[c, 1] + lag * vtz) - lag * vtz
+    xi[c, 0] = ratio * (px + lag * vtx) - lag * vtx
+    xi[c, 1] = ratio * (pz + lag * vtz) - lag * vtz
     return ratio * fsx, ratio * fsz, True
 
 
