@@ -53,16 +53,15 @@ def contact_constants(friction, k, gamma, mu):
 
 @jit
 def contact_force(constants, geometry, motion, xi, c, dt, update):
-    """The force of one contact on its first body, and its bounds.
+    """The force of one touching contact on its first body, and its bounds.
 
     Parameters
     ----------
     constants : tuple
         :func:`contact_constants`.
     geometry : tuple
-        (nx, nz, overlap >= 0, K, m_eff): the unit normal into the first body, delta
-        (d; 0 for bodies apart, which gives exact zeros and zeroes xi), the Hertz
-        constant (m0 g / d^(3/2)) and the effective mass (m0).
+        (nx, nz, overlap > 0, K, m_eff): the unit normal into the first body, delta
+        (d), the Hertz constant (m0 g / d^(3/2)) and the effective mass (m0).
     motion : tuple
         (dvx, dvz, spin): the first body's velocity less the second's (sqrt(g d))
         and r_a omega_a + r_b omega_b (sqrt(g d)).
@@ -83,17 +82,14 @@ def contact_force(constants, geometry, motion, xi, c, dt, update):
     nx, nz, overlap, kk, meff = geometry
     dvx, dvz, spin = motion
     vn = dvx * nx + dvz * nz
-    vtx = dvx - vn * nx + spin * nz
-    vtz = dvz - vn * nz - spin * nx
+    vt = nx * dvz - nz * dvx - spin  # along t = (-n_z, n_x)
     fe, kl = hertz(kk, overlap)
-    damping = gamma * meff * vn if overlap > 0.0 else 0.0
-    fn = max(fe - damping, 0.0)
+    fn = max(fe - gamma * meff * vn, 0.0)
     scale = kl * a_per_stiffness  # a = sqrt(R_eff delta) = K sqrt(delta) / k
-    fsx, fsz, sliding = tangential_force(
-        xi, c, (nx, nz), (vtx, vtz), scale, kt, meff * gamma_t, mu * fn, dt, update
+    ft, sliding = tangential_force(
+        xi, c, (nx, nz), vt, scale, kt, meff * gamma_t, mu * fn, dt, update
     )
-    ft = nx * fsz - nz * fsx
-    return fn * nx + fsx, fn * nz + fsz, fn, ft, sliding, kl, scale * kt
+    return fn * nx - nz * ft, fn * nz + nx * ft, fn, ft, sliding, kl, scale * kt
 
 
 @jit

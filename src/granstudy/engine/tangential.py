@@ -20,14 +20,19 @@ lasts; :func:`store_history` and :func:`load_history` carry it through a
 :class:`.records.History` when the list is rebuilt or the run ends.
 """
 
-import numpy as np
-
 from ._jit import jit
 
 
 @jit
 def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
-    """The tangential force (fsx, fsz) of contact ``c`` and whether it slides.
+    """The tangential force f_t (along t = (-n_z, n_x)) of contact ``c``, and whether it slides.
+
+    In the plane every vector of the tangent plane is a multiple of t, so the law is
+    written with the components along t: the relative velocity v_t = vt t, the
+    displacement projected into the tangent plane xi = s t with
+    s = t . (xi_old + v_t dt) (the grown displacement, projected), and
+    f_s = f_t t = -a (k_t s + m_eff gamma_t vt) t: the same arithmetic as the vector
+    form, in fewer operations.  ``xi`` keeps the vector s t.
 
     Parameters
     ----------
@@ -37,11 +42,11 @@ def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
         The contact's row.
     normal : (float, float)
         The contact normal (unit).
-    vt : (float, float)
-        The relative tangential velocity of the surfaces, of the first body against
-        the second (sqrt(g d)).
+    vt : float
+        The relative tangential velocity of the surfaces along t, of the first body
+        against the second (sqrt(g d)).
     scale : float
-        a = sqrt(R_eff delta) (d); 0 for bodies apart, whose xi is then zeroed.
+        a = sqrt(R_eff delta) (d).
     kt, damp : float
         k_t (m0 g / d^2) and m_eff gamma_t (m0 / sqrt(d/g) / d).
     limit : float
@@ -54,43 +59,32 @@ def tangential_force(xi, c, normal, vt, scale, kt, damp, limit, dt, update):
 
     Returns
     -------
-    fsx, fsz : float
-        The force on the first body (m0 g).
+    ft : float
+        The tangential force on the first body (m0 g).
     sliding : bool
-        |f_s| reached mu f_n (f_s and xi were cut back to the limit).
+        |f_t| reached mu f_n (f_t and xi were cut back to the limit).
     """
     nx, nz = normal
-    vtx, vtz = vt
     x0 = xi[c, 0]
     z0 = xi[c, 1]
     if update:
-        x0 += vtx * dt
-        z0 += vtz * dt
-        along_n = x0 * nx + z0 * nz
-        px = x0 - along_n * nx
-        pz = z0 - along_n * nz
-    else:
-        px, pz = x0, z0
-    # apart (scale 0): no force, and the contact forgets; written as selects, not a branch
-    touching = scale > 0.0
-    px = px if touching else 0.0
-    pz = pz if touching else 0.0
-    fsx = -scale * (kt * px + damp * vtx)
-    fsz = -scale * (kt * pz + damp * vtz)
-    fs_sq = fsx * fsx + fsz * fsz
-    if not fs_sq > limit * limit:  # the common case needs no square root
-        xi[c, 0] = px
-        xi[c, 1] = pz
-        return fsx, fsz, False
-    if x0 == 0.0 and z0 == 0.0:  # LAMMPS: no displacement before the projection, no force
-        xi[c, 0] = px
-        xi[c, 1] = pz
-        return 0.0, 0.0, True
-    ratio = limit / np.sqrt(fs_sq)
-    lag = damp / kt  # the displacement the damping term stands for, per unit velocity
-    xi[c, 0] = ratio * (px + lag * vtx) - lag * vtx
-    xi[c, 1] = ratio * (pz + lag * vtz) - lag * vtz
-    return ratio * fsx, ratio * fsz, True
+        x0 -= nz * vt * dt
+        z0 += nx * vt * dt
+    s = nx * z0 - nz * x0  # t . xi: the projection into the tangent plane
+    damping = damp * vt
+    ft = -scale * (kt * s + damping)
+    sliding = abs(ft) > limit
+    if sliding:
+        if x0 == 0.0 and z0 == 0.0:  # LAMMPS: no displacement before the projection, no force
+            ft = 0.0
+        else:
+            ratio = limit / abs(ft)
+            lag = damping / kt  # the displacement the damping term stands for
+            s = ratio * (s + lag) - lag
+            ft = ratio * ft
+    xi[c, 0] = -nz * s
+    xi[c, 1] = nx * s
+    return ft, sliding
 
 
 @jit
