@@ -56,14 +56,19 @@ INERTIA_FACTOR = 0.4
 
 
 def friction_record(scenario: Scenario) -> Friction:
-    """The scenario's friction as the kernels take it."""
+    """The scenario's friction as the kernels take it.
+
+    The tangential damping is ``friction.tangential_damping_ratio`` times the normal
+    damping of the pairs and of the bottom.
+    """
     f = scenario.friction
     return make(
         Friction,
         mu=f.mu,
         bottom_mu=f.bottom_coefficient,
         stiffness_ratio=f.tangential_stiffness_ratio,
-        damping_ratio=f.tangential_damping_ratio,
+        damping=f.tangential_damping_ratio * scenario.material.damping,
+        bottom_damping=f.tangential_damping_ratio * scenario.bottom_damping,
     )
 
 

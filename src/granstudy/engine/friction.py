@@ -7,8 +7,9 @@ with
 
 - a = sqrt(R_eff delta) = K sqrt(delta) / k, k the Hertz constant of the pairs or
   of the bottom;
-- k_t = ``friction.stiffness_ratio`` k, gamma_t = ``friction.damping_ratio`` gamma
-  (the pairs' or the bottom's gamma; 0 in the static forces);
+- k_t = ``friction.stiffness_ratio`` k, gamma_t = ``friction.damping`` (pairs) or
+  ``friction.bottom_damping`` (the bottom); 0 in the static forces
+  (:func:`undamped_friction`);
 - Coulomb's limit mu F_n, ``friction.mu`` for pairs and ``friction.bottom_mu`` at
   the bottom.
 
@@ -32,7 +33,7 @@ the rotation).  With k_t / k <= 1/2 (2/7 by default) it is S_n + 2 S_t.
 
 from ._jit import jit
 from .hertz import bottom_contact, bottom_pieces, hertz, pair_geometry
-from .records import PAIR_K, PAIR_MEFF, PAIR_Q
+from .records import PAIR_K, PAIR_MEFF, PAIR_Q, Friction
 from .tangential import tangential_force
 
 #: A contact's bound on its disks' rotation, in units of S_t / m (module doc).
@@ -40,15 +41,20 @@ ROTATION_BOUND = 5.0
 
 
 @jit
-def contact_constants(friction, k, gamma, mu):
+def undamped_friction(friction):
+    """The same friction without tangential damping: FIRE's, the static residual's."""
+    return Friction(friction.mu, friction.bottom_mu, friction.stiffness_ratio, 0.0, 0.0)
+
+
+@jit
+def contact_constants(friction, k, gamma, gamma_t, mu):
     """The constants of one kind of contact: (2 / (3 k), k_t, gamma, gamma_t, mu).
 
     2 / (3 k) turns the normal stiffness 1.5 K sqrt(delta) into a = K sqrt(delta) / k.
-
-    ``k`` and ``gamma`` are the pairs' or the bottom's Hertz constant and normal
-    damping, ``mu`` their Coulomb coefficient.
+    ``k``, ``gamma`` and ``gamma_t`` are the pairs' or the bottom's Hertz constant,
+    normal and tangential damping, ``mu`` their Coulomb coefficient.
     """
-    return 2.0 / (3.0 * k), friction.stiffness_ratio * k, gamma, friction.damping_ratio * gamma, mu
+    return 2.0 / (3.0 * k), friction.stiffness_ratio * k, gamma, gamma_t, mu
 
 
 @jit
@@ -104,9 +110,10 @@ def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, o
         inertia must be >= 2/5 m r^2 (the stiffness bound, see module doc).
     box : records.Box
     law : records.Law
-        The Hertz constants and normal damping; gamma = 0 gives the static forces
-        (no tangential damping either).
+        The Hertz constants and normal damping.
     friction : records.Friction
+        Coulomb, the tangential stiffness and damping; the static forces take
+        :func:`.forces.undamped` of the law and :func:`undamped_friction`.
     lists : records.Lists
         The Verlet and bottom lists (unsorted: i < j).
     xi : float64 (P, 2)
@@ -147,7 +154,7 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
     omega = spins.omega
     force, stiff, torque = out.force, out.stiff, out.torque
     pair_idx, pair_par = lists.pair_idx, lists.pair_par
-    constants = contact_constants(friction, law.stiffness, law.gamma, friction.mu)
+    constants = contact_constants(friction, law.stiffness, law.gamma, friction.damping, friction.mu)
     max_ov = qmax = 0.0
     for p in range(lists.n_pairs):
         i, j, dx, dz, d, overlap = pair_geometry(p, pos, pair_idx, pair_par, box.width)
@@ -182,7 +189,11 @@ def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt,
     pos, vel, mass, radius = grains.pos, grains.vel, grains.mass, grains.radius
     force, stiff, torque = out.force, out.stiff, out.torque
     constants = contact_constants(
-        friction, law.bottom_stiffness, law.bottom_gamma, friction.bottom_mu
+        friction,
+        law.bottom_stiffness,
+        law.bottom_gamma,
+        friction.bottom_damping,
+        friction.bottom_mu,
     )
     pieces = bottom_pieces(box.arcs)
     max_ov = qmax = 0.0

@@ -47,7 +47,7 @@ def frictional_contact_list(grains, box, law, friction, history):
     bottom_xi = history.bottom.reshape(n * pieces, 2).copy()
     size = n_pairs + n * pieces
     out = _empty(size)
-    pairs = contact_constants(friction, law.stiffness, 0.0, friction.mu)
+    pairs = contact_constants(friction, law.stiffness, 0.0, 0.0, friction.mu)
     c = 0
     for p in range(n_pairs):
         i, j, dx, dz, d, overlap = pair_geometry(p, pos, pair_idx, pair_par, box.width)
@@ -56,7 +56,7 @@ def frictional_contact_list(grains, box, law, friction, history):
             force = contact_force(pairs, geometry, (0.0, 0.0, 0.0), xi, p, 0.0, False)
             _record(out, c, (i, j, -1), geometry, force, friction.mu, xi[p])
             c += 1
-    bottom = contact_constants(friction, law.bottom_stiffness, 0.0, friction.bottom_mu)
+    bottom = contact_constants(friction, law.bottom_stiffness, 0.0, 0.0, friction.bottom_mu)
     for i in range(n):
         for a in range(pieces):
             overlap, nx, nz, kk = bottom_contact(

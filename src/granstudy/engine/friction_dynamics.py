@@ -34,7 +34,7 @@ from .dynamics import (
     step_from_bounds,
 )
 from .forces import max_residual, undamped
-from .friction import frictional_forces
+from .friction import frictional_forces, undamped_friction
 from .hertz import bottom_pieces
 from .neighbours import rebuild_lists, set_up_lists
 from .records import DynamicsResult, FrictionForces
@@ -106,7 +106,8 @@ def static_residual(grains, spins, box, law, friction, lists, memory, scratch, i
     """
     xi, bottom_xi, history, push = memory
     copies = (xi.copy(), bottom_xi.copy(), history, push)
-    evaluate(grains, spins, box, undamped(law), friction, lists, copies, scratch, 0.0, False)
+    static = undamped_friction(friction)
+    evaluate(grains, spins, box, undamped(law), static, lists, copies, scratch, 0.0, False)
     return max(
         max_residual(scratch.force, inv_weight_sq), torque_residual(scratch.torque, inv_weight_sq)
     )

@@ -27,6 +27,7 @@ from .fire import (
     _step_cap,
 )
 from .forces import max_residual, undamped
+from .friction import undamped_friction
 from .friction_dynamics import _rebuild, evaluate, torque_residual
 from .hertz import bottom_pieces
 from .neighbours import set_up_lists
@@ -65,16 +66,19 @@ def run_frictional_fire(grains, spins, box, law, friction, history, skin, rule, 
     load_history(lists.pair_idx, lists.n_pairs, history, xi)
     bottom_xi = history.bottom.reshape(n * bottom_pieces(box.arcs), 2)
     memory = (xi, bottom_xi, history, np.zeros((n, 2)))
-    result, lists, xi = _relax(
-        grains, spins, box, undamped(law), friction, lists, memory, rule, stop
-    )
+    static = (undamped(law), undamped_friction(friction))
+    result, lists, xi = _relax(grains, spins, box, static, lists, memory, rule, stop)
     store_history(lists.pair_idx, lists.n_pairs, xi, history)
     return result
 
 
 @jit
-def _relax(grains, spins, box, law, friction, lists, memory, rule, stop):
-    """:func:`run_frictional_fire` on its lists; returns (result, lists, pair displacements)."""
+def _relax(grains, spins, box, laws, lists, memory, rule, stop):
+    """:func:`run_frictional_fire` on its lists; returns (result, lists, pair displacements).
+
+    ``laws`` is (law, friction), both undamped.
+    """
+    law, friction = laws
     n = grains.pos.shape[0]
     out = FrictionForces(np.zeros((n, 2)), np.zeros(n), np.zeros(n))
     inv_mass = 1.0 / grains.mass

@@ -61,9 +61,11 @@ The frictional engine (:mod:`.friction` and the modules it names) adds:
     positive counterclockwise in the (x, z) plane, updated in place; their moments of
     inertia (m0 d^2), 2/5 m r^2 for the study's spheres in a plane (inf freezes a
     disk's rotation).
-:class:`Friction` ``(mu, bottom_mu, stiffness_ratio, damping_ratio)``
+:class:`Friction` ``(mu, bottom_mu, stiffness_ratio, damping, bottom_damping)``
     Coulomb's coefficients of the pairs and of the bottom, the tangential stiffness
-    k_t / k and the tangential damping gamma_t / gamma (docs/model.md#friction).
+    k_t / k, and the tangential damping gamma_t of the pairs and of the bottom
+    (1 / sqrt(d/g); the study's are ``friction.tangential_damping_ratio`` times the
+    normal ones, docs/model.md#friction).
 :class:`History` ``(partner, pair, bottom)``
     The tangential displacements xi of the contacts, kept while the contacts last
     and across list builds: int64 (N, S) the partner j > i of each of particle i's
@@ -100,7 +102,7 @@ StopRule = namedtuple(
 )
 FireRule = namedtuple("FireRule", "dt_start dt_max steps_per_period")
 Spins = namedtuple("Spins", "angle omega inertia")
-Friction = namedtuple("Friction", "mu bottom_mu stiffness_ratio damping_ratio")
+Friction = namedtuple("Friction", "mu bottom_mu stiffness_ratio damping bottom_damping")
 History = namedtuple("History", "partner pair bottom")
 FrictionForces = namedtuple("FrictionForces", "force stiff torque")
 
