@@ -47,9 +47,16 @@ def write_data(
     radius: np.ndarray,
     width: float,
     height: float,
+    omega: np.ndarray | None = None,
 ) -> None:
-    """A LAMMPS data file (atom_style sphere) of a 2D state; ids are index + 1."""
+    """A LAMMPS data file (atom_style sphere) of a 2D state; ids are index + 1.
+
+    ``omega``, float64 (N,): granstudy's angular velocities (counterclockwise in
+    (x, z)), written as LAMMPS's omega_z (the Velocities section of atom_style
+    sphere is ``id vx vy vz wx wy wz``); None: the disks do not spin.
+    """
     n = len(radius)
+    spin = np.zeros(n) if omega is None else np.asarray(omega, dtype=float)
     lines = [
         "granstudy state",
         "",
@@ -70,7 +77,8 @@ def write_data(
     ]
     lines += ["", "Velocities", ""]
     lines += [
-        f"{i + 1} {float(vel[i, 0])!r} {float(vel[i, 1])!r} 0.0 0.0 0.0 0.0" for i in range(n)
+        f"{i + 1} {float(vel[i, 0])!r} {float(vel[i, 1])!r} 0.0 0.0 0.0 {float(spin[i])!r}"
+        for i in range(n)
     ]
     Path(path).write_text("\n".join(lines) + "\n")
 
@@ -91,15 +99,14 @@ fix_modify wall virial no
 """
 
 
-def _header(data: str, skin: float) -> str:
+def _header(data: str, skin: float, pair_style: str = "pair_style granular\n") -> str:
     return f"""units lj
 dimension 2
 atom_style sphere
 boundary p f p
 comm_modify vel yes
 read_data {data}
-pair_style granular
-neighbor {skin!r} bin
+{pair_style}neighbor {skin!r} bin
 neigh_modify delay 0 every 1 check yes
 """
 
