@@ -447,7 +447,7 @@ class Balance:
     torque : float64 (N,)
         Net torque, lever arm the radius: -r_a ft on a and -r_b ft on b (m0 g d).
     force_residual, torque_residual : float
-        max |force_i| / (m_i g) and max |torque_i| / (m_i g d).
+        max |force_i| / (m_i g) and max |torque_i| / (m_i g d) (nan without gravity).
     mobilisation : float64 (C,)
         |ft| / (mu fn) per contact (mu of the pairs or of the bottom; nan if mu fn = 0).
     coulomb_excess : float
@@ -496,11 +496,13 @@ def frictional_balance(
     with np.errstate(divide="ignore", invalid="ignore"):
         mobilisation = np.where(cap > 0, np.abs(ft) / cap, np.nan)
         excess = np.where(cap > 0, (np.abs(ft) - cap) / cap, np.where(ft != 0, np.inf, 0.0))
+        force_residual = np.hypot(force[:, 0], force[:, 1]) / (mass * g)
+        torque_residual = np.abs(torque) / (mass * g)
     return Balance(
         force=force,
         torque=torque,
-        force_residual=float(np.max(np.hypot(force[:, 0], force[:, 1]) / (mass * g))),
-        torque_residual=float(np.max(np.abs(torque) / (mass * g))),
+        force_residual=float(np.max(force_residual)) if g > 0 else math.nan,
+        torque_residual=float(np.max(torque_residual)) if g > 0 else math.nan,
         mobilisation=mobilisation,
         coulomb_excess=float(np.max(excess)) if len(excess) else 0.0,
     )
