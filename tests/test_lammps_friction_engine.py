@@ -289,9 +289,12 @@ def test_pushed_disk_agrees(implementation, rotation, tmp_path, request):
 
 
 def oblique_collision() -> Case:
-    """Radii 0.5 and 0.6, approach at 1 sqrt(g d) 40 degrees off the line of centres,
-    spins 3 and -2, no gravity, far above the bottom; dt = 1e-4, 30 chunks of 50 steps
-    (the contact lasts about 0.04: stick and slip during it)."""
+    """Radii 0.5 and 0.6, approach at 1 sqrt(g d) 40 degrees off the line of centres.
+
+    Spins 8.5 and -4: the contact (about 0.05 long, 460 steps) slides for its first
+    steps, sticks, and slides again through its last 45 steps as it unloads.  No
+    gravity, far above the bottom; dt = 1e-4, 30 chunks of 50 steps.
+    """
     radius = np.array([0.5, 0.6])
     reach, angle = float(radius.sum()), math.radians(40.0)
     pos = np.array(
@@ -300,7 +303,7 @@ def oblique_collision() -> Case:
     return Case(
         pos=pos,
         vel=np.array([[1.0, 0.0], [0.0, 0.0]]),
-        omega=np.array([3.0, -2.0]),
+        omega=np.array([8.5, -4.0]),
         radius=radius,
         width=8.0,
         g=0.0,
