@@ -117,13 +117,17 @@ class FrictionalLaw:
             f"{self.gamma_t!r} {self.mu!r} 1\npair_coeff * *\n"
         )
 
-    def wall(self) -> str:
-        """The ``fix wall/gran`` line of the flat bottom y = 0, with its per-atom contacts."""
+    def wall(self, contacts: bool = True) -> str:
+        """The ``fix wall/gran`` line of the flat bottom y = 0.
+
+        ``contacts``: with its per-atom contact array ``f_wall`` (8 columns: a flag,
+        the wall's force fx fy fz on the atom, the contact point, the radius).
+        """
         kt = self.tangential_stiffness_ratio * self.bottom_stiffness
         return (
             f"fix wall all wall/gran hertz/history {self.bottom_stiffness!r} {kt!r} "
             f"{self.bottom_gamma_n!r} {self.bottom_gamma_t!r} {self.bottom_mu!r} 1 "
-            "yplane 0.0 NULL contacts\n"
+            "yplane 0.0 NULL" + (" contacts" if contacts else "") + "\n"
         )
 
 
@@ -143,9 +147,11 @@ class Push:
     levels: np.ndarray
 
 
-def _physics(law: FrictionalLaw, rotation: bool, gravity: float, push: Push | None) -> str:
+def _physics(
+    law: FrictionalLaw, rotation: bool, gravity: float, push: Push | None, contacts: bool = True
+) -> str:
     """Wall, integrator, gravity, push and enforce2d (last, after every force)."""
-    lines = [law.wall().rstrip()]
+    lines = [law.wall(contacts).rstrip()]
     lines.append("fix integrate all " + ("nve/sphere" if rotation else "nve"))
     if gravity:
         lines.append(f"fix grav all gravity {float(gravity)!r} vector 0 -1 0")
@@ -218,6 +224,17 @@ def trajectory_input(data: str, run: TrajectoryRun, dump: str = "traj.dump") -> 
             script += "\n".join(_push_level(run.push, chunk)) + "\n"
         script += f"run {int(run.chunk_steps)}\n"
     return script
+
+
+def fixed_run_input(
+    data: str, law: FrictionalLaw, dt: float, steps: int, skin: float = 0.25
+) -> str:
+    """``steps`` frictional steps under gravity, no output (the speed comparison)."""
+    return (
+        _header(data, skin, pair_style=law.pair_style())
+        + _physics(law, True, 1.0, None, contacts=False)
+        + f"timestep {float(dt)!r}\nthermo {int(steps)}\nrun {int(steps)}\n"
+    )
 
 
 @dataclass(frozen=True)
