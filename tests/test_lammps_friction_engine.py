@@ -415,3 +415,35 @@ def test_pile_agrees(implementation, pile_lammps, request):
     diffs = differences(ours, theirs, case.width)
     tolerance = {q: np.maximum(DIVERGENCE_FACTOR * e, ROUNDING_FLOOR) for q, e in envelope.items()}
     assert_agree(diffs, tolerance, f"pile ({implementation})")
+
+
+# -- a static frictional packing: the same balance check in both codes -------------------
+
+
+def test_static_packing_passes_the_same_balance_check():
+    """granstudy's static frictional pile passes the check LAMMPS's passes.
+
+    The LAMMPS side: test_lammps_friction.test_static_pile_balances_forces_and_torques
+    (50 disks of the same gas, mu = 0.5).  Here the same function,
+    :func:`granstudy.lammps_friction.frictional_balance`, takes granstudy's own
+    FrictionalContactList: net force and torque (lever arm the radius) of every disk
+    below force_tol, |f_t| <= mu f_n to rounding, and the residuals the packing
+    reports are the ones its contacts give.
+    """
+    from granstudy import params
+    from granstudy.packing import make_packing
+
+    if not hasattr(params, "Friction"):
+        pytest.skip("granstudy.params.Friction is not merged yet")
+    scenario = Scenario("friction_pile", n_particles=50, width=8.0, friction=params.Friction(mu=MU))
+    p = make_packing(scenario, 1)
+    c = p.contacts
+    bal = lf.frictional_balance(c.a, c.b, c.fx, c.fz, c.fn, c.ft, p.radius, p.mass, MU, MU)
+    tol = scenario.protocol.force_tol
+    assert bal.force_residual <= tol
+    assert bal.torque_residual <= tol
+    assert bal.coulomb_excess <= 1e-12
+    assert np.allclose(np.hypot(c.fn, c.ft), np.hypot(c.fx, c.fz), rtol=1e-12, atol=0)
+    # residuals of ~1e-10 m g from sums of forces of ~10 m g: rounding ~1e-14, so 1e-12
+    assert bal.force_residual == pytest.approx(p.max_residual, rel=1e-3, abs=1e-12)
+    assert bal.torque_residual == pytest.approx(p.max_torque_residual, rel=1e-3, abs=1e-12)
