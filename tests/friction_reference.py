@@ -1,6 +1,6 @@
 """A slow, plain statement of the agreed frictional law, for checking the LAMMPS harness.
 
-Written from /work/notes/friction_spec.md (issue 18), not from any kernel: every
+Written from the law agreed for issue 18, not from any kernel: every
 pair i < j at once in numpy (O(N^2), a dense history), a flat bottom z = 0, a fixed
 step.  Per contact of overlap delta > 0, n from b to a, t = (-n_z, n_x):
 

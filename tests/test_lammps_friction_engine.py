@@ -15,7 +15,7 @@ these comparisons test the elastic tangential history, its projection, the Coulo
 rescaling and the rotations, not the tangential damping term.
 
 Each case runs against two implementations of the agreed law
-(/work/notes/friction_spec.md): ``reference``, the plain numpy statement of it in
+(issue 18, item 1): ``reference``, the plain numpy statement of it in
 :mod:`friction_reference` (which checks this harness and the law itself against
 LAMMPS today), and ``engine``, granstudy's kernels
 (:func:`granstudy.engine.friction_dynamics.run_frictional_dynamics`), skipped until

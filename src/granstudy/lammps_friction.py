@@ -4,7 +4,7 @@ The frictionless cross-check (:mod:`granstudy.lammps`) uses ``pair_style granula
 the frictional one uses the classic ``pair_style gran/hertz/history Kn Kt gamman
 gammat xmu dampflag`` and ``fix wall/gran hertz/history`` with the same six numbers
 for the flat bottom ``yplane 0.0 NULL``, the law that granstudy's frictional law
-copies (docs: /work/notes/friction_spec.md).  What the Debian LAMMPS (20220106,
+copies (issue 18, item 1).  What the Debian LAMMPS (20220106,
 "29 Sep 2021 - Update 2") does with those numbers, per contact of overlap delta,
 a = sqrt(R_eff delta) (R_eff = r for the wall), m_eff (= m for the wall):
 
