@@ -10,9 +10,13 @@ spins, total forces and torques are compared:
 3. a pile of 50 disks settling from granstudy's gas under gravity.
 
 gamma_n = 0 in all (LAMMPS multiplies the normal damping by sqrt(R_eff delta),
-granstudy does not), and so gamma_t = tangential_damping_ratio x gamma_n = 0 too:
-these comparisons test the elastic tangential history, its projection, the Coulomb
-rescaling and the rotations, not the tangential damping term.
+granstudy does not).  The pushed disk and the collision run twice: without
+tangential damping, comparing every quantity, and with gamma_t = GAMMA_T in both
+codes (the engine's Friction record takes it directly), comparing the trajectory
+(positions, velocities, spins): granstudy's side reads the forces of a chunk's last
+state from its static contact list, which leaves the damping out.  Together they
+test the tangential history, its projection, the tangential damping, the Coulomb
+rescaling and the rotations.
 
 Each case runs against two implementations of the agreed law
 (issue 18, item 1): ``reference``, the plain numpy statement of it in
@@ -49,6 +53,9 @@ K = Material().stiffness
 K_BOTTOM = Bottom().stiffness_ratio * K
 MU = 0.5
 RATIO = 2.0 / 7.0
+#: Tangential damping (1 / sqrt(d/g)): with a = sqrt(R_eff delta) ~ 0.02 d it damps the
+#: tangential oscillations in a few of their periods.
+GAMMA_T = 500.0
 QUANTITIES = ("pos", "vel", "omega", "force", "torque")
 
 
@@ -67,6 +74,13 @@ class Case:
     chunk_steps: int
     chunks: int
     push: lf.Push | None = None
+    #: the tangential damping gamma_t of pairs and bottom (1 / sqrt(d/g))
+    gamma_t: float = 0.0
+
+    @property
+    def compared(self) -> tuple[str, ...]:
+        """The quantities compared: the forces only without damping (module doc)."""
+        return QUANTITIES if self.gamma_t == 0.0 else ("pos", "vel", "omega")
 
     @property
     def mass(self) -> np.ndarray:
@@ -97,7 +111,15 @@ def lammps_trajectory(case: Case, workdir: Path, perturbation: float = 0.0) -> l
     lammps.write_data(
         workdir / "state.data", pos, case.vel, case.radius, case.width, height, omega=case.omega
     )
-    law = lf.FrictionalLaw(K, K_BOTTOM, MU, MU, tangential_stiffness_ratio=RATIO)
+    law = lf.FrictionalLaw(
+        K,
+        K_BOTTOM,
+        MU,
+        MU,
+        tangential_stiffness_ratio=RATIO,
+        gamma_t=case.gamma_t,
+        bottom_gamma_t=case.gamma_t,
+    )
     run = lf.TrajectoryRun(
         law, case.dt, case.chunk_steps, case.chunks, case.rotation, case.g, case.push
     )
@@ -133,7 +155,7 @@ def reference_trajectory(case: Case) -> lf.Trajectory:
         case.width,
         case.g,
     )
-    law = ref.Law(K, K_BOTTOM, MU, MU, RATIO)
+    law = ref.Law(K, K_BOTTOM, MU, MU, RATIO, gamma_t=case.gamma_t, bottom_gamma_t=case.gamma_t)
     force, torque = ref.forces(state, law, case.push_at(0), case.dt, update=False)
     frames = [_frame(state.pos, state.vel, state.omega, force, torque)]
     for chunk in range(case.chunks):
@@ -175,7 +197,13 @@ def engine_trajectory(case: Case, engine: dict) -> lf.Trajectory:
         records.Law, stiffness=K, gamma=0.0, bottom_stiffness=K_BOTTOM, bottom_gamma=0.0
     )
     friction = _record(
-        records, records.Friction, mu=MU, bottom_mu=MU, stiffness_ratio=RATIO, damping_ratio=0.5
+        records,
+        records.Friction,
+        mu=MU,
+        bottom_mu=MU,
+        stiffness_ratio=RATIO,
+        damping=case.gamma_t,
+        bottom_damping=case.gamma_t,
     )
     history = records.empty_history(n, hertz.bottom_pieces(arcs))
     protocol = Protocol()
@@ -208,7 +236,9 @@ def run_ours(implementation: str, case: Case, request) -> lf.Trajectory:
     return engine_trajectory(case, request.getfixturevalue("engine"))
 
 
-def differences(ours: lf.Trajectory, theirs: lf.Trajectory, width: float) -> dict:
+def differences(
+    ours: lf.Trajectory, theirs: lf.Trajectory, width: float, compared=QUANTITIES
+) -> dict:
     """Per chunk, the largest difference of each quantity over the particles.
 
     Positions in d (x at the minimum image); the others relative to the largest
@@ -218,7 +248,7 @@ def differences(ours: lf.Trajectory, theirs: lf.Trajectory, width: float) -> dic
     dpos = ours.pos - theirs.pos
     dpos[..., 0] = lf.minimum_image(dpos[..., 0], width)
     out = {"pos": np.max(np.hypot(dpos[..., 0], dpos[..., 1]), axis=1)}
-    for q in QUANTITIES[1:]:
+    for q in compared[1:]:
         a, b = getattr(ours, q), getattr(theirs, q)
         diff = np.abs(a - b).reshape(len(a), -1).max(axis=1)
         scale = float(np.max(np.abs(b)))
@@ -245,7 +275,7 @@ def assert_agree(diffs: dict, tolerance, what: str) -> None:
 # -- the pushed disk ----------------------------------------------------------------------
 
 
-def pushed_disk(rotation: bool) -> Case:
+def pushed_disk(rotation: bool, gamma_t: float = 0.0) -> Case:
     """A disk (r = 0.5, m = 1) at rest at its static overlap, pushed by a staircase.
 
     Frozen: 0.4 and 0.8 mu m g (stick: the undamped tangential spring oscillates),
@@ -269,18 +299,20 @@ def pushed_disk(rotation: bool) -> Case:
         chunk_steps=250,
         chunks=len(levels),
         push=lf.Push(np.array([0]), levels),
+        gamma_t=gamma_t,
     )
 
 
 @pytest.mark.parametrize("implementation", ["reference", "engine"])
+@pytest.mark.parametrize("gamma_t", [0.0, GAMMA_T], ids=["elastic", "damped"])
 @pytest.mark.parametrize("rotation", [False, True], ids=["frozen", "free"])
-def test_pushed_disk_agrees(implementation, rotation, tmp_path, request):
+def test_pushed_disk_agrees(implementation, rotation, gamma_t, tmp_path, request):
     """A single disk is not chaotic: every quantity agrees to 1e-10 relative (positions
     1e-12 d) over the whole staircase, through stick, slip and their transitions."""
-    case = pushed_disk(rotation)
+    case = pushed_disk(rotation, gamma_t)
     theirs = lammps_trajectory(case, tmp_path)
     ours = run_ours(implementation, case, request)
-    diffs = differences(ours, theirs, case.width)
+    diffs = differences(ours, theirs, case.width, case.compared)
     tolerance = {q: 1e-10 for q in QUANTITIES} | {"pos": 1e-12}
     assert_agree(diffs, tolerance, f"pushed disk ({implementation})")
 
@@ -288,7 +320,7 @@ def test_pushed_disk_agrees(implementation, rotation, tmp_path, request):
 # -- two disks in an oblique collision ----------------------------------------------------
 
 
-def oblique_collision() -> Case:
+def oblique_collision(gamma_t: float = 0.0) -> Case:
     """Radii 0.5 and 0.6, approach at 1 sqrt(g d) 40 degrees off the line of centres.
 
     Spins 8.5 and -4: the contact (about 0.05 long, 460 steps) slides for its first
@@ -311,16 +343,18 @@ def oblique_collision() -> Case:
         dt=1e-4,
         chunk_steps=50,
         chunks=30,
+        gamma_t=gamma_t,
     )
 
 
 @pytest.mark.parametrize("implementation", ["reference", "engine"])
-def test_oblique_collision_agrees(implementation, tmp_path, request):
+@pytest.mark.parametrize("gamma_t", [0.0, GAMMA_T], ids=["elastic", "damped"])
+def test_oblique_collision_agrees(implementation, gamma_t, tmp_path, request):
     """Two disks, one smooth collision: every quantity to 1e-10 relative, positions 1e-12 d."""
-    case = oblique_collision()
+    case = oblique_collision(gamma_t)
     theirs = lammps_trajectory(case, tmp_path)
     ours = run_ours(implementation, case, request)
-    diffs = differences(ours, theirs, case.width)
+    diffs = differences(ours, theirs, case.width, case.compared)
     tolerance = {q: 1e-10 for q in QUANTITIES} | {"pos": 1e-12}
     assert_agree(diffs, tolerance, f"oblique collision ({implementation})")
 

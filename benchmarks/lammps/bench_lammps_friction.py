@@ -75,7 +75,8 @@ def granstudy_frictional_run(engine, packing, scenario, dt: float, steps: int, m
         mu=mu,
         bottom_mu=mu,
         stiffness_ratio=RATIO,
-        damping_ratio=DAMPING_RATIO,
+        damping=DAMPING_RATIO * scenario.material.damping,
+        bottom_damping=DAMPING_RATIO * scenario.bottom_damping,
     )
     history = records.empty_history(n, hertz.bottom_pieces(box.arcs))
     p = scenario.protocol

@@ -93,9 +93,8 @@ class FrictionalLaw:
     def from_records(cls, law, friction) -> FrictionalLaw:
         """From granstudy's kernel records ``Law`` and ``Friction`` (spec names).
 
-        gamma_t = ``friction.damping_ratio`` x the normal damping, for the pairs and
-        the bottom; the normal damping is passed on as LAMMPS's gamman (equal laws
-        only when it is 0).
+        gamma_t is the record's ``damping`` and ``bottom_damping``; the normal damping
+        is passed on as LAMMPS's gamman (equal laws only when it is 0).
         """
         return cls(
             stiffness=float(law.stiffness),
@@ -104,9 +103,9 @@ class FrictionalLaw:
             bottom_mu=float(friction.bottom_mu),
             tangential_stiffness_ratio=float(friction.stiffness_ratio),
             gamma_n=float(law.gamma),
-            gamma_t=float(friction.damping_ratio) * float(law.gamma),
+            gamma_t=float(friction.damping),
             bottom_gamma_n=float(law.bottom_gamma),
-            bottom_gamma_t=float(friction.damping_ratio) * float(law.bottom_gamma),
+            bottom_gamma_t=float(friction.bottom_damping),
         )
 
     def pair_style(self) -> str:
