@@ -83,6 +83,11 @@ class Packing:
     max_residual : float
         max_i |net force_i| / (m_i g), computed from the contact list.
     log : RunLog
+    angle : float64 (N,) or None
+        Frictional packings: the disks' angles (rad, counterclockwise in (x, z)); then
+        ``contacts`` is a :class:`~granstudy.engine.records.FrictionalContactList`.
+    max_torque_residual : float
+        Frictional packings: max_i |net torque_i| / (m_i g d); nan otherwise.
     """
 
     scenario: Scenario
@@ -95,6 +100,8 @@ class Packing:
     contacts: ContactList
     max_residual: float
     log: RunLog = field(repr=False)
+    angle: np.ndarray | None = None
+    max_torque_residual: float = float("nan")
 
 
 def fixed_step_rules(protocol: Protocol, dt: float, steps: int) -> tuple[StepRule, StopRule]:

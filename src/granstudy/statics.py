@@ -44,3 +44,25 @@ def static_residual(contacts, mass) -> float:
     """max_i |net force_i| / (m_i g) of a contact list (``a b fx fz``): the static test."""
     net = net_forces(contacts.a, contacts.b, contacts.fx, contacts.fz, mass)
     return float(np.max(scaled_forces(net, mass)))
+
+
+def net_torques(a, b, ft, radius) -> np.ndarray:
+    """Net torque on every disk from a frictional contact list, float64 (N,) (m0 g d).
+
+    Each contact's tangential component ``ft`` (the force on ``a`` is fn n + ft t,
+    t = (-n_z, n_x)) turns ``a`` by -r_a ft and ``b`` by -r_b ft: the lever arm is the
+    radius, as in LAMMPS (docs/model.md#friction); the bottom (``b = -1``) turns nothing.
+    """
+    a, b, ft = (np.asarray(v) for v in (a, b, ft))
+    radius = np.asarray(radius, dtype=float)
+    n = radius.size
+    inner = b >= 0
+    return -(
+        np.bincount(a, radius[a] * ft, n) + np.bincount(b[inner], radius[b[inner]] * ft[inner], n)
+    )
+
+
+def torque_residual(contacts, mass, radius) -> float:
+    """max_i |net torque_i| / (m_i g d) of a frictional contact list (d = 1)."""
+    torque = net_torques(contacts.a, contacts.b, contacts.ft, radius)
+    return float(np.max(np.abs(torque) / (np.asarray(mass, dtype=float) * G)))

@@ -53,6 +53,28 @@ max_steps)``
 :class:`DynamicsResult`, :class:`FireResult`, :class:`ContactList`
     What :func:`.dynamics.run_dynamics`, :func:`.fire.run_fire` and
     :func:`.contacts.contact_list` return.
+
+The frictional engine (:mod:`.friction` and the modules it names) adds:
+
+:class:`Spins` ``(angle, omega, inertia)``
+    float64 (N,) each: the disks' angles (rad) and angular velocities (sqrt(g/d)),
+    positive counterclockwise in the (x, z) plane, updated in place; their moments of
+    inertia (m0 d^2), 2/5 m r^2 for the study's spheres in a plane (inf freezes a
+    disk's rotation).
+:class:`Friction` ``(mu, bottom_mu, stiffness_ratio, damping_ratio)``
+    Coulomb's coefficients of the pairs and of the bottom, the tangential stiffness
+    k_t / k and the tangential damping gamma_t / gamma (docs/model.md#friction).
+:class:`History` ``(partner, pair, bottom)``
+    The tangential displacements xi of the contacts, kept while the contacts last
+    and across list builds: int64 (N, S) the partner j > i of each of particle i's
+    stored pair contacts (-1: a free slot), float64 (N, S, 2) their xi (d), and
+    float64 (N, B, 2) the xi of each particle's contact with each of the B pieces of
+    the bottom.  Made by :func:`empty_history`; the kernels update it in place.
+:class:`FrictionForces` ``(force, stiff, torque)``
+    What :func:`.friction.frictional_forces` writes: as :class:`Forces`, with the
+    stiffness bound of the rotations folded in, and float64 (N,) the torques (m0 g d).
+:class:`FrictionalContactList`
+    What :func:`.friction_contacts.frictional_contact_list` returns.
 """
 
 from __future__ import annotations
@@ -77,6 +99,10 @@ StopRule = namedtuple(
     "StopRule", "t_min t_max ke_tol force_tol check_every overlap_limit floor_z max_steps"
 )
 FireRule = namedtuple("FireRule", "dt_start dt_max steps_per_period")
+Spins = namedtuple("Spins", "angle omega inertia")
+Friction = namedtuple("Friction", "mu bottom_mu stiffness_ratio damping_ratio")
+History = namedtuple("History", "partner pair bottom")
+FrictionForces = namedtuple("FrictionForces", "force stiff torque")
 
 DynamicsResult = namedtuple(
     "DynamicsResult",
@@ -125,6 +151,26 @@ overlap : float64 (C,)
 arc : int64 (C,)
     Bottom contacts: index of the arc touched (0 for flat); pairs: -1.
 """
+
+FrictionalContactList = namedtuple(
+    "FrictionalContactList", "a b fx fz overlap arc fn ft xi sliding"
+)
+FrictionalContactList.__doc__ = """Every contact of a frictional packing once.
+
+a, b, fx, fz, overlap, arc
+    As in :class:`ContactList`; (fx, fz) is the total force on ``a`` by ``b``, fn n + ft t.
+fn, ft : float64 (C,)
+    Its normal and tangential components (m0 g): n the unit vector from ``b``'s centre
+    (or the bottom's contact point) to ``a``'s centre, t = (-n_z, n_x).
+xi : float64 (C,)
+    The tangential displacement xi . t (d).
+sliding : bool (C,)
+    The contact is at the Coulomb limit |ft| = mu fn.
+"""
+
+#: Pair contacts a particle's row of :class:`History` holds: in 2D a disk of these radii
+#: touches at most 9 others (a disk of 0.6 ringed by disks of 0.4).
+HISTORY_SLOTS = 16
 
 #: Columns of ``Box.arcs``: the centre of the arc's circle (x, z), its radius,
 #: half its span and its sense (+1 convex, a hill; -1 concave, a valley); and the
@@ -223,6 +269,12 @@ FIELDS = {
     StepRule: {**dict.fromkeys(StepRule._fields, _float), "bottom_substeps": _int},
     StopRule: {**dict.fromkeys(StopRule._fields, _float), "check_every": _int, "max_steps": _int},
     FireRule: dict.fromkeys(FireRule._fields, _float),
+    Spins: {
+        "angle": _Array(_F8, 1, inout=True),
+        "omega": _Array(_F8, 1, inout=True),
+        "inertia": _Array(_F8, 1),
+    },
+    Friction: dict.fromkeys(Friction._fields, _float),
 }
 
 
@@ -265,7 +317,7 @@ def make(kind, **fields):
     sizes = {
         name: len(value)
         for name, value in values.items()
-        if isinstance(value, np.ndarray) and kind in (Grains, Forces)
+        if isinstance(value, np.ndarray) and kind in (Grains, Forces, Spins)
     }
     if len(set(sizes.values())) > 1:
         raise ValueError(
@@ -273,6 +325,16 @@ def make(kind, **fields):
             + ", ".join(f"{name} {n}" for name, n in sizes.items())
         )
     return record
+
+
+def empty_history(n: int, pieces: int, slots: int = HISTORY_SLOTS) -> History:
+    """A :class:`History` of N particles without contacts, for a bottom of ``pieces`` pieces.
+
+    ``pieces`` is :func:`.hertz.bottom_pieces` of the bottom's arcs (1 for the flat one).
+    """
+    return History(
+        np.full((n, slots), -1, dtype=np.int64), np.zeros((n, slots, 2)), np.zeros((n, pieces, 2))
+    )
 
 
 def arcs_of(profile, blend: np.ndarray | None = None) -> np.ndarray:
