@@ -5,9 +5,13 @@ The per-packing contract (docs/data.md#packing-files): dimensions ``particle`` a
 variables ``a``, ``b`` (``b = -1`` is the bottom), ``fx``, ``fz`` (force on ``a`` by
 ``b``), ``overlap`` and ``arc`` (which bottom arc a bottom contact touches); for an
 arcs bottom, the profile on dimension ``bottom_arc`` (:data:`ARC_VARS`); global
-attributes listed in :data:`PACKING_ATTRS` and :data:`GRANSTUDY_ATTRS`.
-:func:`contract_problems` lists what a Dataset lacks, :func:`open_packing` refuses
-a file that breaks it.
+attributes listed in :data:`PACKING_ATTRS` and :data:`GRANSTUDY_ATTRS`.  A packing
+of frictional grains has more (docs/data.md#friction): particle variable ``angle``
+(:data:`FRICTION_PARTICLE_VARS`), contact variables ``fn``, ``ft``,
+``tangential_displacement``, ``sliding`` (:data:`FRICTION_CONTACT_VARS`) and the
+attributes :data:`FRICTION_ATTRS`; a frictionless packing's file is what it was
+before friction.  :func:`contract_problems` lists what a Dataset lacks,
+:func:`open_packing` refuses a file that breaks it.
 
 The merged-file contract (``results/{scenario}/contacts.nc``, docs/data.md#contactsnc;
 written by :func:`granstudy.analysis.merge.merge_files`):
@@ -21,7 +25,9 @@ written by :func:`granstudy.analysis.merge.merge_files`):
   dimension's name);
 - dimension ``contact``: ``a``, ``b`` int64, *global* indices into the merged
   ``particle`` dimension (``b = -1`` stays the bottom), ``fx``, ``fz``, ``overlap``,
-  ``arc`` int32, and ``contact_realization`` int32;
+  ``arc`` int32, and ``contact_realization`` int32; frictional packings also
+  ``fn``, ``ft`` float64 and ``sliding`` int8 (:data:`MERGED_FRICTION_VARS`, with
+  ``max_torque_residual`` float64 on ``realization``);
 - dimension ``bottom_arc`` (arcs bottoms only): the profile, as in the packings;
 - global attributes: the packings' shared attributes (:data:`SHARED_ATTRS`, those
   present), ``n_realizations`` and a ``title``; at least :data:`MERGED_ATTRS`.
@@ -46,7 +52,7 @@ import netCDF4
 import numpy as np
 
 from . import version
-from .metadata import VARIABLES, annotate
+from .metadata import VARIABLES, annotate, packing_metadata
 
 if TYPE_CHECKING:
     # Only for the annotations.  Importing .packing loads the numba engine (tens of MB,
@@ -77,6 +83,20 @@ PACKING_ATTRS = (
 GRANSTUDY_ATTRS = ("force_tol", "scenario_config")
 #: Bottom-profile variables (dimension ``bottom_arc``, arcs bottoms only).
 ARC_VARS = ("arc_x0", "arc_x1", "arc_curvature_radius", "arc_sense")
+#: Frictional packings only (docs/data.md#friction): per particle, per contact, attributes.
+FRICTION_PARTICLE_VARS = ("angle",)
+FRICTION_CONTACT_VARS = ("fn", "ft", "tangential_displacement", "sliding")
+FRICTION_ATTRS = (
+    "friction_mu",
+    "friction_bottom_mu",
+    "tangential_stiffness_ratio",
+    "tangential_damping_ratio",
+    "max_torque_residual",
+    "torque_lever_arm",
+)
+#: ``torque_lever_arm`` of every frictional packing: a contact's tangential force acts
+#: at the radius, as in LAMMPS (docs/data.md#friction).
+TORQUE_LEVER_ARM = "radius"
 
 #: Global attributes a merged file carries over from its packings (where present).
 SHARED_ATTRS = (
@@ -99,12 +119,22 @@ SHARED_ATTRS = (
     "quench",
     "granstudy_version",
     "scenario_config",
+    "friction_mu",
+    "friction_bottom_mu",
+    "tangential_stiffness_ratio",
+    "tangential_damping_ratio",
+    "torque_lever_arm",
 )
 #: The variables of a merged file, by dimension (the arcs profile aside).
 MERGED_VARS = {
     "particle": PARTICLE_VARS + ("realization",),
     "contact": CONTACT_VARS + ("arc", "contact_realization"),
     "realization": ("seed", "max_residual"),
+}
+#: The variables a merged file of frictional packings has beyond :data:`MERGED_VARS`.
+MERGED_FRICTION_VARS = {
+    "contact": ("fn", "ft", "sliding"),
+    "realization": ("max_torque_residual",),
 }
 #: Global attributes every merged file has.
 MERGED_ATTRS = ("scenario", "bottom", "force_tol", "n_realizations")
@@ -120,6 +150,19 @@ class OutputError(OSError):
 
 #: Free space (bytes) below which a failed write is put down to a full disk.
 FULL_DISK_BYTES = 1 << 20
+
+
+def is_frictional(ds: xr.Dataset) -> bool:
+    """Whether a packing or merged Dataset claims frictional grains.
+
+    It does when it has any of the frictional contact variables or attributes
+    (:data:`FRICTION_CONTACT_VARS`, :data:`FRICTION_ATTRS`); the contract then asks
+    for all of them.  ``angle`` is no sign of it: the analysis names the contact
+    angle so.
+    """
+    return any(v in ds.variables for v in FRICTION_CONTACT_VARS) or any(
+        a in ds.attrs for a in FRICTION_ATTRS
+    )
 
 
 def _packing_contents(
@@ -147,6 +190,8 @@ def _packing_contents(
         variables["arc_x1"] = ("bottom_arc", prof.x1)
         variables["arc_curvature_radius"] = ("bottom_arc", prof.radius)
         variables["arc_sense"] = ("bottom_arc", prof.sense.astype(np.int32))
+    if packing.angle is not None:
+        variables.update(_friction_variables(packing))
     log = packing.log
     attrs = {
         "title": f"granstudy static packing, scenario {sc.name}, seed {packing.seed}",
@@ -179,7 +224,63 @@ def _packing_contents(
     }
     if prof.n_arcs and np.all(prof.radius == prof.radius[0]):
         attrs["arc_radius"] = float(prof.radius[0])
+    if packing.angle is not None:
+        attrs.update(_friction_attrs(packing))
     return variables, attrs
+
+
+def _friction_variables(packing: Packing) -> dict[str, tuple[str, np.ndarray]]:
+    """A frictional packing's own variables: ``angle`` (particle) and the contacts' parts.
+
+    Raises
+    ------
+    TypeError
+        If the packing's contacts are not a FrictionalContactList.
+    """
+    c = packing.contacts
+    missing = [f for f in ("fn", "ft", "xi", "sliding") if not hasattr(c, f)]
+    if missing:
+        raise TypeError(
+            f"a packing with angles (frictional) needs a FrictionalContactList, got "
+            f"{type(c).__name__} without {', '.join(missing)}"
+        )
+    assert packing.angle is not None  # (the caller's test)
+    return {
+        "angle": ("particle", np.asarray(packing.angle, dtype=np.float64)),
+        "fn": ("contact", np.asarray(c.fn, dtype=np.float64)),
+        "ft": ("contact", np.asarray(c.ft, dtype=np.float64)),
+        "tangential_displacement": ("contact", np.asarray(c.xi, dtype=np.float64)),
+        "sliding": ("contact", np.asarray(c.sliding).astype(np.int8)),
+    }
+
+
+def _friction_attrs(packing: Packing) -> dict[str, Any]:
+    """A frictional packing's global attributes (:data:`FRICTION_ATTRS`), from its scenario.
+
+    The coefficients are read from ``scenario.friction`` (``granstudy.params.Friction``:
+    ``mu``, ``bottom_coefficient``, ``tangential_stiffness_ratio``,
+    ``tangential_damping_ratio``).
+
+    Raises
+    ------
+    ValueError
+        If the scenario has no friction parameters.
+    """
+    sc = packing.scenario
+    friction = getattr(sc, "friction", None)
+    if friction is None:
+        raise ValueError(
+            f"scenario {sc.name!r}: a frictional packing (it has angles) of a scenario "
+            "without friction parameters (Scenario.friction)"
+        )
+    return {
+        "friction_mu": float(friction.mu),
+        "friction_bottom_mu": float(friction.bottom_coefficient),
+        "tangential_stiffness_ratio": float(friction.tangential_stiffness_ratio),
+        "tangential_damping_ratio": float(friction.tangential_damping_ratio),
+        "max_torque_residual": float(packing.max_torque_residual),
+        "torque_lever_arm": TORQUE_LEVER_ARM,
+    }
 
 
 def packing_to_dataset(packing: Packing) -> xr.Dataset:
@@ -187,7 +288,7 @@ def packing_to_dataset(packing: Packing) -> xr.Dataset:
     import xarray as xr
 
     variables, attrs = _packing_contents(packing)
-    return annotate(xr.Dataset(variables, attrs=attrs))
+    return annotate(xr.Dataset(variables, attrs=attrs), packing=True)
 
 
 def write_packing(packing: Packing, path: str | os.PathLike) -> None:
@@ -212,7 +313,7 @@ def write_packing(packing: Packing, path: str | os.PathLike) -> None:
                 name, values.dtype, (dim,), fill_value=np.nan if floating else None
             )
             var[:] = values
-            units, long_name = VARIABLES[name]
+            units, long_name = packing_metadata(name)
             var.setncatts({"units": units, "long_name": long_name})
         nc.setncatts(attrs)
 
@@ -342,6 +443,9 @@ def _packing_variables(ds: xr.Dataset) -> list[tuple[str, str]]:
     wanted += [(v, "contact") for v in (*CONTACT_VARS, "arc")]
     if ds.attrs.get("bottom") == "arcs":
         wanted += [(v, "bottom_arc") for v in ARC_VARS]
+    if is_frictional(ds):
+        wanted += [(v, "particle") for v in FRICTION_PARTICLE_VARS]
+        wanted += [(v, "contact") for v in FRICTION_CONTACT_VARS]
     return wanted
 
 
@@ -349,8 +453,9 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
     """What in ``ds`` breaks the per-packing contract (empty if nothing).
 
     Every variable of docs/data.md#packing-files (the bottom profile for an arcs
-    bottom) on its dimension, with the registry's units and a long_name; the
-    required attributes; then the values the contract constrains.
+    bottom, the friction variables for frictional grains) on its dimension, with the
+    registry's units and a long_name; the required attributes; then the values the
+    contract constrains.
     """
     problems = []
     for name, dim in _packing_variables(ds):
@@ -360,14 +465,15 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
         var = ds[name]
         if var.dims != (dim,):
             problems.append(f"variable {name!r} has dimensions {var.dims}, expected ({dim!r},)")
-        units, _ = VARIABLES[name]
+        units, _ = packing_metadata(name)
         if var.attrs.get("units") != units:
             problems.append(
                 f"variable {name!r} has units {var.attrs.get('units')!r}, expected {units!r}"
             )
         if "long_name" not in var.attrs:
             problems.append(f"variable {name!r} has no long_name")
-    for attr in PACKING_ATTRS + GRANSTUDY_ATTRS:
+    required = PACKING_ATTRS + GRANSTUDY_ATTRS + (FRICTION_ATTRS if is_frictional(ds) else ())
+    for attr in required:
         if attr not in ds.attrs:
             problems.append(f"missing global attribute {attr!r}")
     if ds.attrs.get("bottom") not in (None, "flat", "arcs"):
@@ -389,6 +495,28 @@ def contract_problems(ds: xr.Dataset) -> list[str]:
             f"unconverged packing: max_residual = {ds.attrs['max_residual']:.3g} "
             f"exceeds force_tol = {tol:.3g}"
         )
+    if is_frictional(ds):
+        problems += _friction_contract_problems(ds)
+    return problems
+
+
+def _friction_contract_problems(ds: xr.Dataset) -> list[str]:
+    """The values the contract constrains in a frictional packing (its layout being right)."""
+    problems = []
+    tol = float(ds.attrs["force_tol"])
+    if not float(ds.attrs["max_torque_residual"]) <= tol:
+        problems.append(
+            f"unconverged packing: max_torque_residual = {ds.attrs['max_torque_residual']:.3g} "
+            f"exceeds force_tol = {tol:.3g}"
+        )
+    if ds.attrs["torque_lever_arm"] != TORQUE_LEVER_ARM:
+        problems.append(
+            f"attribute torque_lever_arm = {ds.attrs['torque_lever_arm']!r}, expected "
+            f"{TORQUE_LEVER_ARM!r}"
+        )
+    sliding = ds["sliding"].values
+    if sliding.size and not np.isin(sliding, (0, 1)).all():
+        problems.append("variable 'sliding' holds values other than 0 and 1")
     return problems
 
 
@@ -400,16 +528,24 @@ def merged_problems(ds: xr.Dataset) -> list[str]:
     return _merged_value_problems(ds)
 
 
+def _merged_variables(ds: xr.Dataset) -> dict[str, tuple[str, ...]]:
+    """The variables a merged Dataset must have, by dimension (the arcs profile aside)."""
+    if not is_frictional(ds):
+        return MERGED_VARS
+    return {d: names + MERGED_FRICTION_VARS.get(d, ()) for d, names in MERGED_VARS.items()}
+
+
 def _merged_layout_problems(ds: xr.Dataset) -> list[str]:
     """A merged file's dimensions, variables (with their units) and attributes."""
     problems = []
-    dims = [d for d in MERGED_VARS if d not in ds.sizes]
+    wanted = _merged_variables(ds)
+    dims = [d for d in wanted if d not in ds.sizes]
     if dims:
         problems.append(f"missing dimension(s) {', '.join(map(repr, dims))}")
-    missing = [v for names in MERGED_VARS.values() for v in names if v not in ds.variables]
+    missing = [v for names in wanted.values() for v in names if v not in ds.variables]
     if missing:
         problems.append(f"missing variable(s) {', '.join(map(repr, missing))}")
-    for dim, name in ((d, v) for d, names in MERGED_VARS.items() for v in names):
+    for dim, name in ((d, v) for d, names in wanted.items() for v in names):
         if name not in ds.variables:
             continue
         var = ds[name]
@@ -446,14 +582,16 @@ def _merged_value_problems(ds: xr.Dataset) -> list[str]:
         if index.size and (index.min() < 0 or index.max() >= r):
             problems.append(f"{name} indices outside 0 .. {r - 1}")
     tol = float(ds.attrs["force_tol"])
-    residual = ds["max_residual"].values
-    bad = ~(residual <= tol)
-    if bad.any():
-        seeds = " ".join(str(s) for s in ds["seed"].values[bad])
-        problems.append(
-            f"unconverged packings: max_residual up to {np.nanmax(residual):.3g} "
-            f"exceeds force_tol = {tol:.3g} (seeds {seeds})"
-        )
+    residuals = ["max_residual"] + (["max_torque_residual"] if is_frictional(ds) else [])
+    for name in residuals:
+        residual = ds[name].values
+        bad = ~(residual <= tol)
+        if bad.any():
+            seeds = " ".join(str(s) for s in ds["seed"].values[bad])
+            problems.append(
+                f"unconverged packings: {name} up to {np.nanmax(residual):.3g} "
+                f"exceeds force_tol = {tol:.3g} (seeds {seeds})"
+            )
     return problems
 
 

@@ -37,9 +37,18 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "overlap": ("d", "overlap delta of the two bodies"),
     "arc": ("1", "index of the bottom arc touched (0 on a flat bottom; -1: a particle pair)"),
     "contact_realization": ("1", "index of the realization the contact belongs to"),
+    # per contact, frictional packings only (docs/data.md#friction)
+    "fn": ("m0 g", "normal component fn of the force on a by b, along n from b to a"),
+    "ft": ("m0 g", "tangential component ft of the force on a by b, along t = (-n_z, n_x)"),
+    "tangential_displacement": (
+        "d",
+        "tangential elastic displacement xi . t of the contact (its history)",
+    ),
+    "sliding": ("1", "1 if the contact is at the Coulomb limit |ft| = mu fn, else 0"),
     # per realization
     "seed": ("1", "random seed of the realization"),
     "max_residual": ("1", "max over particles of |net force| / (m g)"),
+    "max_torque_residual": ("1", "max over particles of |net torque| / (m g d)"),
     # bottom profile
     "arc_x0": ("d", "left end of the bottom arc"),
     "arc_x1": ("d", "right end of the bottom arc"),
@@ -192,6 +201,21 @@ VARIABLES: dict[str, tuple[str, str]] = {
     # ------------------------------------------------------------------------------------
 }
 
+#: Packing-file variables whose name the analysis gives another meaning, with their
+#: packing-file metadata: a packing's per-particle ``angle`` is the disk's rotation,
+#: the analysis's per-contact ``angle`` (:data:`VARIABLES`) the contact angle phi.
+PACKING_VARIABLES: dict[str, tuple[str, str]] = {
+    "angle": (
+        "rad",
+        "rotation angle of the particle, counterclockwise in the (x, z) plane (x right, z up)",
+    ),
+}
+
+
+def packing_metadata(name: str) -> tuple[str, str]:
+    """(units, long_name) of a variable of a packing file (docs/data.md#packing-files)."""
+    return PACKING_VARIABLES.get(name) or VARIABLES[name]
+
 
 def register(name: str, units: str, long_name: str) -> None:
     """Add a variable to the registry (for families of analysis outputs defined elsewhere).
@@ -204,8 +228,11 @@ def register(name: str, units: str, long_name: str) -> None:
     VARIABLES[name] = (units, long_name)
 
 
-def annotate(ds: xr.Dataset) -> xr.Dataset:
+def annotate(ds: xr.Dataset, packing: bool = False) -> xr.Dataset:
     """Set ``units`` and ``long_name`` on every data variable and coordinate of ``ds``.
+
+    With ``packing``, ``ds`` is a packing file: its variables named in
+    :data:`PACKING_VARIABLES` take the metadata given there.
 
     Raises
     ------
@@ -215,6 +242,6 @@ def annotate(ds: xr.Dataset) -> xr.Dataset:
     for name in list(ds.variables):
         if name not in VARIABLES:
             raise KeyError(f"variable {name!r} has no entry in granstudy.metadata.VARIABLES")
-        units, long_name = VARIABLES[name]
+        units, long_name = packing_metadata(name) if packing else VARIABLES[name]
         ds[name].attrs.update(units=units, long_name=long_name)
     return ds
