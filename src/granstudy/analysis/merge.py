@@ -16,12 +16,18 @@ the same scenario as the first: its ``scenario_config`` must equal the first
 one's (it leaves out ``realizations`` and ``first_seed``,
 :meth:`granstudy.params.Scenario.scenario_config`: how many packings the scenario
 asks for does not change a packing, so a scenario that grows keeps its old
-packings).  Seeds must be distinct.  Anything else raises
+packings), and it must be frictional (docs/data.md#friction) if the first is.
+Seeds must be distinct.  Anything else raises
 :class:`granstudy.dataset.DatasetError` naming the
 file (or the packing's position in the list) and the problem.
 
 ``granstudy_version``: if the packings were made by different versions, the
 merged attribute lists the distinct versions, comma-separated.
+
+Frictional packings also give their contacts' ``fn``, ``ft`` and ``sliding``
+(:data:`FRICTION_COLUMNS`) and, per realization, ``max_torque_residual``; their
+``angle`` (per particle) and ``tangential_displacement`` stay in the packing files
+(the analysis reads neither, and names the contact angle ``angle``).
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ from ..dataset import (  # noqa: F401
     SHARED_ATTRS,
     DatasetError,
     contract_problems,
+    is_frictional,
     merged_problems,
     open_merged,
     open_packing,
@@ -52,6 +59,8 @@ from ..metadata import annotate
 
 #: Per-contact float variables carried over.
 CONTACT_FLOATS = ("fx", "fz", "overlap")
+#: Per-contact variables carried over from frictional packings, with their merged dtypes.
+FRICTION_COLUMNS = {"fn": np.float64, "ft": np.float64, "sliding": np.int8}
 
 
 @dataclass(frozen=True)
@@ -61,6 +70,8 @@ class _Piece:
     name: str
     seed: int
     max_residual: float
+    max_torque_residual: float
+    frictional: bool
     identity: str
     n_particles: int
     n_contacts: int
@@ -88,6 +99,8 @@ def _piece(ds: xr.Dataset, name: str, checked: bool) -> _Piece:
         name=name,
         seed=int(ds.attrs["seed"]),
         max_residual=float(ds.attrs["max_residual"]),
+        max_torque_residual=float(ds.attrs.get("max_torque_residual", np.nan)),
+        frictional=is_frictional(ds),
         identity=_identity(ds.attrs["scenario_config"], name),
         n_particles=ds.sizes["particle"],
         n_contacts=ds.sizes["contact"],
@@ -102,6 +115,12 @@ def _same_scenario(first: _Piece, p: _Piece) -> None:
             f"{p.name}: a foreign packing: its scenario_config differs from that of "
             f"{first.name} (scenario {p.attrs.get('scenario')!r} vs "
             f"{first.attrs.get('scenario')!r}); merge only packings of one scenario"
+        )
+    if p.frictional != first.frictional:
+        kinds = ("frictionless", "frictional")
+        raise DatasetError(
+            f"{p.name}: a {kinds[p.frictional]} packing among the {kinds[first.frictional]} "
+            f"ones of {first.name}; merge only packings of one scenario"
         )
 
 
@@ -165,10 +184,13 @@ class _Merger:
             # room for n_packings times the first one, with slack for the contact count
             # varying between packings (see _Column for why over-allocating is free)
             sizes = {"particle": piece.n_particles, "contact": piece.n_contacts}
+            dtypes = {**_COLUMN_DTYPES, **(FRICTION_COLUMNS if piece.frictional else {})}
             self.columns = {
                 v: _Column(dtype, int(1.2 * self.n_packings * sizes[str(ds[v].dims[0])]))
-                for v, dtype in _COLUMN_DTYPES.items()
+                for v, dtype in dtypes.items()
             }
+        else:
+            _same_scenario(self.pieces[0], piece)  # the same columns (friction or none)
         for v, column in self.columns.items():
             column.append(ds[v].values)
         self.pieces.append(piece)
@@ -218,6 +240,13 @@ class _Merger:
         data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
         data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))
         data["max_residual"] = ("realization", np.array([p.max_residual for p in pieces]))
+        if first.frictional:
+            for v in FRICTION_COLUMNS:
+                data[v] = ("contact", columns[v])
+            data["max_torque_residual"] = (
+                "realization",
+                np.array([p.max_torque_residual for p in pieces]),
+            )
         merged = xr.Dataset(data)
         if first.arcs is not None:
             merged = merged.merge(first.arcs)
