@@ -3,7 +3,12 @@
 Nothing here calls the numba engine: the contacts are found again by a brute
 force O(N^2) NumPy search (minimum image in x) and the slow per-disk bottom
 contact of :mod:`granstudy.geometry`, the Hertz forces are recomputed from the
-positions, and the static test is redone from the stored forces.  The bottom's
+positions, and the static test is redone from the stored forces.  A frictional
+packing (docs/data.md#friction) is verified from its file alone too: fn is Hertz of
+the overlap, (fx, fz) = fn n + ft t with n from the positions, a sticking contact's
+ft is the spring force of its tangential displacement, Coulomb |ft| <= mu fn holds
+and ``sliding`` marks the contacts at the limit, and the torques, recomputed with
+the radius as lever arm, balance.  The bottom's
 geometry is :mod:`granstudy.geometry`'s, read from the file
 (:meth:`~granstudy.geometry.BottomProfile.from_dataset`).
 """
@@ -16,12 +21,19 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from .dataset import contract_problems, load_netcdf
+from .dataset import contract_problems, is_frictional, load_netcdf
 from .geometry import BottomProfile, min_image
-from .statics import net_forces, scaled_forces
+from .params import G
+from .statics import net_forces, net_torques, scaled_forces
 
 #: Relative tolerance for recomputed forces, overlaps and residuals.
 RTOL = 1e-7
+#: Relative tolerance of Coulomb's bound |ft| <= mu fn and of a sliding contact's
+#: |ft| = mu fn.  Both come from the stored fn and ft alone, no recomputed geometry:
+#: the engine caps fs at mu fn by fs *= mu fn / |fs| and writes ft = fs . t, a few
+#: roundings of about 1e-16 each; 1e-12 leaves them four orders of magnitude and is
+#: far below anything physical (and below RTOL, the tolerance of recomputed forces).
+COULOMB_RTOL = 1e-12
 
 
 def brute_force_pairs(x: np.ndarray, z: np.ndarray, r: np.ndarray, width: float):
@@ -71,6 +83,56 @@ class _Arrays(NamedTuple):
         )
 
 
+class _Friction(NamedTuple):
+    """What a frictional packing file adds (docs/data.md#friction)."""
+
+    fn: np.ndarray
+    ft: np.ndarray
+    xi: np.ndarray
+    sliding: np.ndarray
+    mu: float
+    bottom_mu: float
+    stiffness_ratio: float
+    max_torque_residual: float
+
+    @classmethod
+    def read(cls, ds: xr.Dataset) -> _Friction:
+        return cls(
+            ds["fn"].values,
+            ds["ft"].values,
+            ds["tangential_displacement"].values,
+            ds["sliding"].values.astype(bool),
+            float(ds.attrs["friction_mu"]),
+            float(ds.attrs["friction_bottom_mu"]),
+            float(ds.attrs["tangential_stiffness_ratio"]),
+            float(ds.attrs["max_torque_residual"]),
+        )
+
+
+class _Geometry(NamedTuple):
+    """Each listed contact as the positions and the bottom give it, float64 (C,) each.
+
+    NaN where the contact was not found again (reported apart): the overlap delta
+    (d), the unit normal n = (nx, nz) from ``b``'s centre (or the bottom's contact
+    point) to ``a``'s centre, R_eff (d) and the Hertz constant k (m0 g / d^2) of the
+    pair or of the bottom.
+    """
+
+    overlap: np.ndarray
+    nx: np.ndarray
+    nz: np.ndarray
+    reff: np.ndarray
+    k: np.ndarray
+
+    @classmethod
+    def empty(cls, n_contacts: int) -> _Geometry:
+        return cls(*(np.full(n_contacts, np.nan) for _ in cls._fields))
+
+    def hertz(self) -> np.ndarray:
+        """K delta^1.5 = k sqrt(R_eff) delta^1.5 (m0 g), float64 (C,)."""
+        return self.k * np.sqrt(self.reff) * self.overlap**1.5
+
+
 def problems(ds: xr.Dataset) -> list[str]:
     """Everything wrong with a packing Dataset (empty when it passes)."""
     found = contract_problems(ds)
@@ -78,32 +140,32 @@ def problems(ds: xr.Dataset) -> list[str]:
         return found
     arrays = _Arrays.read(ds)
     profile = BottomProfile.from_dataset(ds)
-    found += _pair_problems(arrays)
-    found += _bottom_problems(arrays, profile)
+    geometry = _Geometry.empty(arrays.a.size)
+    found += _pair_problems(arrays, geometry)
+    found += _bottom_problems(arrays, profile, geometry)
+    friction = _Friction.read(ds) if is_frictional(ds) else None
+    if friction is None:
+        found += _hertz_problems(arrays, geometry)
+    else:
+        found += _friction_problems(arrays, geometry, friction)
     if not np.allclose(ds["h"].values, arrays.z - profile.height(arrays.x), rtol=0, atol=1e-9):
         found.append("h differs from z minus the bottom height beneath")
-    found += _balance_problems(arrays, float(ds.attrs.get("force_tol", 1e-9)))
+    tol = float(ds.attrs.get("force_tol", 1e-9))
+    found += _balance_problems(arrays, tol)
     stored = float(ds.attrs["max_residual"])
     residual = _residual(arrays)
     if not np.isclose(residual, stored, rtol=1e-3, atol=1e-15):
         found.append(
             f"max_residual attribute {stored:.3g} differs from the recomputed {residual:.3g}"
         )
+    if friction is not None:
+        found += _torque_problems(arrays, friction, tol)
     return found
 
 
-def _pair_problems(arrays: _Arrays) -> list[str]:
-    """The pair contacts: every touching pair exactly once, each with its Hertz force."""
-    x, z, r, a, b, fx, fz, ov = (
-        arrays.x,
-        arrays.z,
-        arrays.r,
-        arrays.a,
-        arrays.b,
-        arrays.fx,
-        arrays.fz,
-        arrays.ov,
-    )
+def _pair_problems(arrays: _Arrays, geometry: _Geometry) -> list[str]:
+    """The pair contacts: every touching pair exactly once; fills in their ``geometry``."""
+    x, z, r, a, b = arrays.x, arrays.z, arrays.r, arrays.a, arrays.b
     found = []
     n = len(x)
     pairs = b >= 0
@@ -111,7 +173,7 @@ def _pair_problems(arrays: _Arrays) -> list[str]:
     if np.unique(key).size != key.size:
         found.append("a particle pair appears more than once in the contact list")
     i, j, dx, dz, overlap = brute_force_pairs(x, z, r, arrays.width)
-    expected = i * n + j
+    expected = i * n + j  # ascending: np.nonzero walks the matrix row by row
     missing = np.setdiff1d(expected, key)
     extra = np.setdiff1d(key, expected)
     if missing.size:
@@ -123,28 +185,27 @@ def _pair_problems(arrays: _Arrays) -> list[str]:
         found.append(
             f"{extra.size} listed pairs do not touch (e.g. {extra[0] // n}-{extra[0] % n})"
         )
-    # Hertz law on the pairs: force on a by b = K delta^1.5 along (p_a - p_b)/|p_a - p_b|
-    order = {int(e): q for q, e in enumerate(expected)}
-    for c in np.nonzero(pairs)[0]:
-        q = order.get(int(min(a[c], b[c]) * n + max(a[c], b[c])))
-        if q is None:
-            continue
-        sign = 1.0 if a[c] == i[q] else -1.0  # dx is p_i - p_j
-        d = np.hypot(dx[q], dz[q])
-        reff = r[i[q]] * r[j[q]] / (r[i[q]] + r[j[q]])
-        fn = arrays.k * np.sqrt(reff) * overlap[q] ** 1.5
-        want = (sign * fn * dx[q] / d, sign * fn * dz[q] / d)
-        if not (
-            np.isclose(ov[c], overlap[q], rtol=RTOL, atol=1e-12)
-            and np.allclose((fx[c], fz[c]), want, rtol=RTOL, atol=1e-9 * max(fn, 1.0))
-        ):
-            found.append(f"contact {c} ({a[c]}-{b[c]}): force or overlap breaks the Hertz law")
-            break
+    if not expected.size:
+        return found
+    q = np.minimum(np.searchsorted(expected, key), expected.size - 1)
+    hit = expected[q] == key
+    c, q = np.nonzero(pairs)[0][hit], q[hit]
+    sign = np.where(a[c] == i[q], 1.0, -1.0)  # dx is p_i - p_j, n points from b to a
+    dist = np.hypot(dx[q], dz[q])
+    geometry.overlap[c] = overlap[q]
+    geometry.nx[c] = sign * dx[q] / dist
+    geometry.nz[c] = sign * dz[q] / dist
+    geometry.reff[c] = r[i[q]] * r[j[q]] / (r[i[q]] + r[j[q]])
+    geometry.k[c] = arrays.k
     return found
 
 
-def _bottom_problems(arrays: _Arrays, profile: BottomProfile) -> list[str]:
-    """The bottom contacts against the slow geometry: each one listed, each with its force."""
+def _bottom_problems(arrays: _Arrays, profile: BottomProfile, geometry: _Geometry) -> list[str]:
+    """The bottom contacts against the slow geometry: each one listed; fills in their geometry.
+
+    A particle's listed contacts, in the order of their arcs, are matched with those
+    the geometry finds, in its order.
+    """
     x, z, r = arrays.x, arrays.z, arrays.r
     found = []
     bottom_listed: dict[int, list[int]] = {}
@@ -158,37 +219,164 @@ def _bottom_problems(arrays: _Arrays, profile: BottomProfile) -> list[str]:
                 f"particle {p}: {len(expected)} bottom contact(s) expected, {len(have)} listed"
             )
             continue  # (a break would leave the rest unvisited, reported below as not touching)
-        listed = sorted(have, key=lambda e: arrays.arc[e])
-        if not _bottom_forces_agree(arrays, profile, p, expected, listed):
-            found.append(f"bottom contact of particle {p}: force or overlap breaks the Hertz law")
+        for (arc, delta, nx, nz), e in zip(expected, sorted(have, key=lambda e: arrays.arc[e])):
+            geometry.overlap[e], geometry.nx[e], geometry.nz[e] = delta, nx, nz
+            geometry.reff[e] = profile.effective_radius(r[p], np.array(arc))
+            geometry.k[e] = arrays.k_bottom
     if bottom_listed:
         p = next(iter(bottom_listed))
         found.append(f"particle {p} is listed on the bottom but does not touch it")
     return found
 
 
-def _bottom_forces_agree(
-    arrays: _Arrays, profile: BottomProfile, p: int, expected: list, listed: list[int]
-) -> bool:
-    """Whether particle p's listed bottom contacts have the overlaps and Hertz forces expected.
+def _close(value: np.ndarray, want: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """|value - want| <= RTOL |want| + 1e-9 max(scale, 1), elementwise: bool (C,).
 
-    ``expected`` holds (arc, delta, nx, nz) from the slow geometry, ``listed`` the
-    contact indices in the order of their arcs.
+    ``scale`` is the contact's normal force (m0 g): a force is compared to RTOL, or to
+    1e-9 of its contact's force, or to 1e-9 m0 g, whichever is loosest.
     """
-    for (arc, delta, nx, nz), e in zip(expected, listed):
-        reff = profile.effective_radius(arrays.r[p], np.array(arc))
-        fn = arrays.k_bottom * np.sqrt(reff) * delta**1.5
-        if not (
-            np.isclose(arrays.ov[e], delta, rtol=RTOL, atol=1e-12)
-            and np.allclose(
-                (arrays.fx[e], arrays.fz[e]),
-                (fn * nx, fn * nz),
-                rtol=RTOL,
-                atol=1e-9 * max(fn, 1.0),
-            )
-        ):
-            return False
-    return True
+    return np.abs(value - want) <= RTOL * np.abs(want) + 1e-9 * np.maximum(scale, 1.0)
+
+
+def _hertz_problems(arrays: _Arrays, geometry: _Geometry) -> list[str]:
+    """Frictionless contacts: each listed overlap as recomputed, each force K delta^1.5 n.
+
+    Reports the first pair that breaks it, and every particle with a bottom contact
+    that does.
+    """
+    fn = geometry.hertz()
+    ok = (
+        np.isclose(arrays.ov, geometry.overlap, rtol=RTOL, atol=1e-12)
+        & _close(arrays.fx, fn * geometry.nx, fn)
+        & _close(arrays.fz, fn * geometry.nz, fn)
+    )
+    bad = ~np.isnan(geometry.overlap) & ~ok
+    a, b = arrays.a, arrays.b
+    found = []
+    pair = np.nonzero(bad & (b >= 0))[0]
+    if pair.size:
+        c = pair[0]
+        found.append(f"contact {c} ({a[c]}-{b[c]}): force or overlap breaks the Hertz law")
+    for p in np.unique(a[bad & (b < 0)]):
+        found.append(f"bottom contact of particle {p}: force or overlap breaks the Hertz law")
+    return found
+
+
+def _contact(arrays: _Arrays, c: int) -> str:
+    """How the messages name contact ``c``."""
+    a, b = arrays.a[c], arrays.b[c]
+    return f"contact {c} ({a}-{b})" if b >= 0 else f"contact {c} (particle {a} on the bottom)"
+
+
+def _report(arrays: _Arrays, bad: np.ndarray, what: str, numbers) -> list[str]:
+    """One problem line for the contacts ``bad`` (bool (C,)) that break ``what``, if any.
+
+    ``numbers(c)`` gives the numbers of the first one, in words.
+    """
+    if not bad.any():
+        return []
+    c = int(np.nonzero(bad)[0][0])
+    return [f"{int(bad.sum())} contact(s) {what} (e.g. {_contact(arrays, c)}: {numbers(c)})"]
+
+
+def _friction_problems(arrays: _Arrays, geometry: _Geometry, friction: _Friction) -> list[str]:
+    """Frictional contacts: the normal law, the total force, the history (docs/data.md#friction).
+
+    The overlap as recomputed; fn = K delta^1.5 of the recomputed overlap; (fx, fz)
+    = fn n + ft t with n and t = (-n_z, n_x) from the positions; and a sticking
+    contact's ft = -a k_t xi, a = sqrt(R_eff delta), k_t = ratio x k, the static
+    tangential force of its stored history (a sliding one's history may have been
+    rescaled at the limit).  Then Coulomb (:func:`_coulomb_problems`).
+    """
+    fr, g = friction, geometry
+    known = ~np.isnan(g.overlap)
+    hertz = g.hertz()
+    tx, tz = -g.nz, g.nx
+    want_x, want_z = fr.fn * g.nx + fr.ft * tx, fr.fn * g.nz + fr.ft * tz
+    k_t = fr.stiffness_ratio * g.k
+    want_ft = -np.sqrt(g.reff * arrays.ov) * k_t * fr.xi
+    ov_ok = np.isclose(arrays.ov, g.overlap, rtol=RTOL, atol=1e-12)
+    xy_ok = _close(arrays.fx, want_x, fr.fn) & _close(arrays.fz, want_z, fr.fn)
+    found = _report(
+        arrays,
+        known & ~ov_ok,
+        "whose overlap differs from the positions'",
+        lambda c: f"overlap {arrays.ov[c]:.10g}, recomputed {g.overlap[c]:.10g}",
+    )
+    found += _report(
+        arrays,
+        known & ~_close(fr.fn, hertz, hertz),
+        "break the Hertz law: fn is not K delta^1.5 of the recomputed overlap",
+        lambda c: f"fn = {fr.fn[c]:.10g}, K delta^1.5 = {hertz[c]:.10g}",
+    )
+    found += _report(
+        arrays,
+        known & ~xy_ok,
+        "whose force (fx, fz) is not fn n + ft t",
+        lambda c: (
+            f"(fx, fz) = ({arrays.fx[c]:.10g}, {arrays.fz[c]:.10g}), fn n + ft t = "
+            f"({want_x[c]:.10g}, {want_z[c]:.10g})"
+        ),
+    )
+    found += _report(
+        arrays,
+        known & ~fr.sliding & ~_close(fr.ft, want_ft, fr.fn),
+        "sticking, whose ft is not -a k_t xi of its tangential_displacement",
+        lambda c: f"ft = {fr.ft[c]:.10g}, -a k_t xi = {want_ft[c]:.10g}",
+    )
+    return found + _coulomb_problems(arrays, friction)
+
+
+def _coulomb_problems(arrays: _Arrays, friction: _Friction) -> list[str]:
+    """|ft| <= mu fn at every contact (the bottom's mu on the bottom), and the sliding flags.
+
+    Both to :data:`COULOMB_RTOL`: a sliding contact's |ft| = mu fn to it, a sticking
+    one's |ft| below mu fn (1 + COULOMB_RTOL).  A sticking contact may come
+    arbitrarily close to the limit, so one at the limit but not flagged cannot be
+    told from one just below it.
+    """
+    fr = friction
+    mu = np.where(arrays.b >= 0, fr.mu, fr.bottom_mu)
+    limit = mu * fr.fn
+    size = np.abs(fr.ft)
+
+    def numbers(c: int) -> str:
+        return f"|ft| = {size[c]:.10g}, mu fn = {mu[c]:g} x {fr.fn[c]:.10g} = {limit[c]:.10g}"
+
+    found = _report(
+        arrays, ~(size <= limit * (1 + COULOMB_RTOL)), "break Coulomb, |ft| > mu fn", numbers
+    )
+    found += _report(
+        arrays,
+        fr.sliding & ~(np.abs(size - limit) <= COULOMB_RTOL * limit),
+        "flagged sliding but off the Coulomb limit |ft| = mu fn",
+        numbers,
+    )
+    return found
+
+
+def _torque_problems(arrays: _Arrays, friction: _Friction, tol: float) -> list[str]:
+    """Rotational balance from the stored ft, lever arm the radius (docs/data.md#friction).
+
+    Every disk's |net torque| / (m g d) within ``tol`` (the file's force_tol), and the
+    file's max_torque_residual as recomputed.
+    """
+    scaled = np.abs(net_torques(arrays.a, arrays.b, friction.ft, arrays.r)) / (arrays.m * G)
+    found = []
+    worst = int(np.argmax(scaled)) if scaled.size else 0
+    residual = float(scaled[worst]) if scaled.size else 0.0
+    over = int(np.sum(~(scaled <= tol)))
+    if over:
+        found.append(
+            f"not static in rotation: {over} disk(s) with |net torque| / (m g d) > force_tol "
+            f"{tol:.3g}, the largest {residual:.3g} on disk {worst}"
+        )
+    stored = friction.max_torque_residual
+    if not np.isclose(residual, stored, rtol=1e-3, atol=1e-15):
+        found.append(
+            f"max_torque_residual attribute {stored:.3g} differs from the recomputed {residual:.3g}"
+        )
+    return found
 
 
 def _residual(arrays: _Arrays) -> float:
