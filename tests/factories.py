@@ -2,7 +2,8 @@
 
 - :func:`packing_dataset`: a contract-conforming Dataset from centres and radii;
   the contact list (every overlap > 0) and the undamped Hertz forces are computed
-  exactly by brute force, the static residual from them.
+  exactly by brute force, the static residual from them (:func:`hand_packing`: the
+  same as a Packing).
 - :func:`hex_crystal`, :func:`column`, :func:`rest_height`: positions of exactly
   static arrangements (forces solved from the force balance), for known weights.
 - :func:`real_packing`: a small packing made by :func:`granstudy.packing.make_packing`
@@ -83,6 +84,23 @@ def packing_dataset(
     undamped Hertz forces; ``max_residual`` is computed from them.  The Dataset
     follows the per-packing contract when the arrangement is static to ``force_tol``.
     """
+    return packing_to_dataset(
+        hand_packing(x, z, radius, width, bottom, deformation, name, seed, force_tol)
+    )
+
+
+def hand_packing(
+    x,
+    z,
+    radius,
+    width: float,
+    bottom: Bottom | None = None,
+    deformation: float = 1e-3,
+    name: str = "factory",
+    seed: int = 0,
+    force_tol: float = 1e-9,
+) -> Packing:
+    """The Packing of :func:`packing_dataset` (frictionless grains)."""
     x = np.asarray(x, dtype=float) % width
     z = np.asarray(z, dtype=float)
     radius = np.broadcast_to(np.asarray(radius, dtype=float), x.shape).copy()
@@ -124,7 +142,7 @@ def packing_dataset(
     )
     residual = static_residual(contacts, mass)
     log = RunLog(0.0, 0, 0, True, 0, 0.0, 0.0, 0.0)
-    packing = Packing(
+    return Packing(
         scenario,
         seed,
         profile,
@@ -136,7 +154,6 @@ def packing_dataset(
         residual,
         log,
     )
-    return packing_to_dataset(packing)
 
 
 def stiffness(deformation: float = 1e-3) -> float:
