@@ -209,6 +209,20 @@ def test_torques_with_the_radius_as_lever_arm():
     assert net_torques(np.array([0]), np.array([-1]), np.array([-1.0]), np.array([0.5]))[0] > 0
 
 
+def test_a_real_frictional_packing_passes_the_checker(tmp_path):
+    """The engine's frictional packing, written and checked (once Friction is on the branch)."""
+    from granstudy import params
+
+    if not hasattr(params, "Friction"):
+        pytest.skip("granstudy.params.Friction is not on this branch yet")
+    from granstudy.packing import make_packing
+
+    sc = Scenario("friction_small", n_particles=60, width=8.0, friction=params.Friction(mu=0.5))
+    path = tmp_path / "p.nc"
+    write_packing(make_packing(sc, 1), path)
+    assert check.check_file(path) == []
+
+
 # --------------------------------------------------------------------------- the file
 
 
