@@ -37,9 +37,22 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "overlap": ("d", "overlap delta of the two bodies"),
     "arc": ("1", "index of the bottom arc touched (0 on a flat bottom; -1: a particle pair)"),
     "contact_realization": ("1", "index of the realization the contact belongs to"),
+    # per contact, frictional packings only (docs/data.md#friction)
+    "fn": ("m0 g", "normal component fn of the force on a by b, along n from b to a"),
+    "ft": ("m0 g", "tangential component ft of the force on a by b, along t = (-n_z, n_x)"),
+    "tangential_displacement": (
+        "d",
+        "tangential elastic displacement xi . t of the contact (its history)",
+    ),
+    "sliding": ("1", "1 if the contact is fully mobilised, |ft| >= (1 - 1e-6) mu fn, else 0"),
+    "rotation_angle": (
+        "rad",
+        "rotation angle of the particle, counterclockwise in the (x, z) plane (x right, z up)",
+    ),
     # per realization
     "seed": ("1", "random seed of the realization"),
     "max_residual": ("1", "max over particles of |net force| / (m g)"),
+    "max_torque_residual": ("1", "max over particles of |net torque| / (m g d)"),
     # bottom profile
     "arc_x0": ("d", "left end of the bottom arc"),
     "arc_x1": ("d", "right end of the bottom arc"),
