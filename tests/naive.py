@@ -253,3 +253,127 @@ def collision_constant(pos, vel, radius, mass, width, k, skin, arcs=None, k_bott
             if -delta < skin and vel[i, 0] * nx + vel[i, 1] * nz < 0:
                 q = max(q, float(vel[i] @ vel[i]) * (k_bottom * math.sqrt(reff) / mass[i]) ** 4)
     return q
+
+
+def frictional_forces(
+    pos,
+    vel,
+    omega,
+    radius,
+    mass,
+    width,
+    g,
+    law,
+    friction,
+    xi_pairs,
+    xi_bottom,
+    dt,
+    update,
+    arcs=None,
+):
+    """Forces, torques and updated tangential displacements of frictional disks.
+
+    The law of /work/notes/friction_spec.md (LAMMPS ``gran/hertz/history``), contact by
+    contact over all pairs and all bottom pieces, with (for a contact of a and b, b the
+    bottom or a disk) n the unit vector from b to a, t = (-n_z, n_x), delta > 0:
+
+    - f_n = max(0, K delta^(3/2) - gamma m_eff v_n), K = k sqrt(R_eff);
+    - v_tr = (v_a - v_b) - ((v_a - v_b) . n) n - (r_a omega_a + r_b omega_b) t;
+    - with ``update``: xi += v_tr dt, then xi -= (xi . n) n;
+    - f_s = -sqrt(R_eff delta) (k_t xi + m_eff gamma_t v_tr), k_t = ratio k,
+      gamma_t = ratio gamma (the pairs' or the bottom's k and gamma);
+    - above mu f_n: xi = (mu f_n / |f_s|) (xi + m_eff gamma_t v_tr / k_t)
+      - m_eff gamma_t v_tr / k_t and f_s scaled to mu f_n, or f_s = 0 when the
+      displacement (after the growth, before the projection, as LAMMPS's ``shrmag``)
+      is zero;
+    - a gets f_n n + f_s, b the opposite; both get the torque -r f_s . t.
+
+    ``law`` is a dict (k, gamma, k_bottom, gamma_bottom), ``friction`` a dict (mu,
+    bottom_mu, kt_ratio, gammat_ratio); ``xi_pairs`` maps (i, j), i < j, and
+    ``xi_bottom`` maps (i, piece) to a displacement (2,) (missing: zero).
+
+    Returns (force (N, 2), torque (N,), pairs, bottom, sliding): the displacements of
+    the touching contacts after the evaluation (contacts apart have none), and the set
+    of the contacts at the Coulomb limit, as ("pair", i, j) and ("bottom", i, piece).
+    """
+    n = len(radius)
+    force = np.zeros((n, 2))
+    force[:, 1] = -mass * g
+    torque = np.zeros(n)
+    pairs, bottom, sliding = {}, {}, set()
+
+    def contact(a, b, key, n_vec, delta, reff, meff, dv, spin, k, gamma, mu, xi):
+        nx, nz = n_vec
+        t = np.array([-nz, nx])
+        vn = dv[0] * nx + dv[1] * nz
+        fn = max(0.0, k * math.sqrt(reff) * delta**1.5 - gamma * meff * vn)
+        vtr = dv - vn * np.array([nx, nz]) - spin * t
+        xi = np.array(xi, dtype=float)
+        if update:
+            xi = xi + vtr * dt
+        grown = math.hypot(*xi)
+        if update:
+            xi = xi - (xi @ np.array([nx, nz])) * np.array([nx, nz])
+        kt = friction["kt_ratio"] * k
+        damp = meff * friction["gammat_ratio"] * gamma
+        scale = math.sqrt(reff * delta)
+        fs = -scale * (kt * xi + damp * vtr)
+        if math.hypot(*fs) > mu * fn:
+            sliding.add(key)
+            if grown != 0.0:
+                ratio = mu * fn / math.hypot(*fs)
+                xi = ratio * (xi + damp * vtr / kt) - damp * vtr / kt
+                fs = ratio * fs
+            else:
+                fs = np.zeros(2)
+        f = fn * np.array([nx, nz]) + fs
+        force[a] += f
+        torque[a] -= radius[a] * (fs @ t)
+        if b >= 0:
+            force[b] -= f
+            torque[b] -= radius[b] * (fs @ t)
+        return xi
+
+    zero = (0.0, 0.0)
+    for i, j in pairs_within(pos, radius, width, 0.0):
+        d_vec = np.array([min_image(pos[i, 0] - pos[j, 0], width), pos[i, 1] - pos[j, 1]])
+        dist = math.hypot(*d_vec)
+        delta = radius[i] + radius[j] - dist
+        reff = radius[i] * radius[j] / (radius[i] + radius[j])
+        meff = mass[i] * mass[j] / (mass[i] + mass[j])
+        spin = radius[i] * omega[i] + radius[j] * omega[j]
+        pairs[i, j] = contact(
+            i,
+            j,
+            ("pair", i, j),
+            d_vec / dist,
+            delta,
+            reff,
+            meff,
+            vel[i] - vel[j],
+            spin,
+            law["k"],
+            law["gamma"],
+            friction["mu"],
+            xi_pairs.get((i, j), zero),
+        )
+    for i in range(n):
+        for piece, delta, nx, nz, reff in bottom_contacts(pos[i, 0], pos[i, 1], radius[i], arcs):
+            if delta <= 0:
+                continue
+            bottom[i, piece] = contact(
+                i,
+                -1,
+                ("bottom", i, piece),
+                (nx, nz),
+                delta,
+                reff,
+                mass[i],
+                np.array(vel[i], dtype=float),
+                radius[i] * omega[i],
+                law["k_bottom"],
+                law["gamma_bottom"],
+                friction["bottom_mu"],
+                xi_bottom.get((i, piece), zero),
+            )
+    return force, torque, pairs, bottom, sliding
