@@ -19,17 +19,25 @@ from granstudy.engine import dynamics as dyn
 from granstudy.engine.contacts import contact_list
 from granstudy.engine.fire import run_fire
 from granstudy.engine.forces import compute_forces, potential_energy
+from granstudy.engine.friction import frictional_forces
+from granstudy.engine.friction_dynamics import run_frictional_dynamics
+from granstudy.engine.friction_fire import run_frictional_fire
 from granstudy.engine.gas import place_disks
+from granstudy.engine.hertz import bottom_pieces
 from granstudy.engine.neighbours import set_up_lists
 from granstudy.engine.records import (
     Box,
     FireRule,
     Forces,
+    Friction,
+    FrictionForces,
     Grains,
     Law,
+    Spins,
     StepRule,
     StopRule,
     arcs_of,
+    empty_history,
     make,
 )
 from granstudy.geometry import BottomProfile
@@ -232,3 +240,183 @@ def gas(rng, n, width, z_low, z_high, speed):
 def resting_overlap(r, reff):
     """Overlap of a disk of radius r resting on a body: m g = k sqrt(R_eff) delta^(3/2)."""
     return (disk_mass(r) * G / (K * math.sqrt(reff))) ** (2 / 3)
+
+
+# --- the frictional engine (issue #18) ---------------------------------------------------
+
+#: LAMMPS's defaults: k_t = 2/7 k, gamma_t = gamma / 2.
+KT_RATIO = 2.0 / 7.0
+GAMMAT_RATIO = 0.5
+
+
+def friction(mu, bottom_mu=None, stiffness_ratio=KT_RATIO, damping_ratio=GAMMAT_RATIO):
+    """The kernels' Friction record (the bottom's mu is ``mu`` unless told otherwise)."""
+    bottom_mu = mu if bottom_mu is None else bottom_mu
+    return make(
+        Friction,
+        mu=mu,
+        bottom_mu=bottom_mu,
+        stiffness_ratio=stiffness_ratio,
+        damping_ratio=damping_ratio,
+    )
+
+
+def naive_friction(record):
+    """The naive reference's description of a Friction record."""
+    return {
+        "mu": record.mu,
+        "bottom_mu": record.bottom_mu,
+        "kt_ratio": record.stiffness_ratio,
+        "gammat_ratio": record.damping_ratio,
+    }
+
+
+def naive_law(record):
+    """The naive reference's description of a Law record."""
+    return {
+        "k": record.stiffness,
+        "gamma": record.gamma,
+        "k_bottom": record.bottom_stiffness,
+        "gamma_bottom": record.bottom_gamma,
+    }
+
+
+def sphere_inertia(radius):
+    """2/5 m r^2: the study's grains are spheres in a plane (masses go as r^3)."""
+    return 0.4 * disk_mass(radius) * radius**2
+
+
+def spins(omega, radius, inertia=None, angle=None):
+    """The kernels' Spins: ``omega`` (and ``angle``, zeros if None) shared; 2/5 m r^2 by default."""
+    inertia = sphere_inertia(radius) if inertia is None else inertia
+    angle = np.zeros_like(omega) if angle is None else angle
+    return make(Spins, angle=angle, omega=omega, inertia=np.broadcast_to(inertia, omega.shape))
+
+
+def frictional_forces_of(
+    pos, vel, omega, radius, profile, contact_law, friction_law, xi_pairs, xi_bottom, dt, update
+):
+    """frictional_forces with fresh lists and displacements given per contact.
+
+    ``xi_pairs`` maps (i, j), i < j, and ``xi_bottom`` maps (i, piece) to a
+    displacement (as :func:`naive.frictional_forces`).  Returns (force, torque, pairs,
+    bottom, listed): the displacements after the call of every listed pair and of every
+    bottom contact that are nonzero, and the set of the listed pairs.
+    """
+    n = len(radius)
+    state, container = grains(pos.copy(), radius, vel.copy()), box(profile)
+    lists = set_up_lists(state, container, contact_law, SKIN, 8 * n)
+    pair_idx = lists.pair_idx[: lists.n_pairs]
+    xi = np.zeros((lists.pair_idx.shape[0], 2))
+    for p, (i, j) in enumerate(pair_idx):
+        xi[p] = xi_pairs.get((int(i), int(j)), (0.0, 0.0))
+    pieces = bottom_pieces(container.arcs)
+    bottom_xi = np.zeros((n * pieces, 2))
+    for (i, piece), value in xi_bottom.items():
+        bottom_xi[i * pieces + piece] = value
+    out = FrictionForces(np.zeros((n, 2)), np.zeros(n), np.zeros(n))
+    frictional_forces(
+        state,
+        spins(omega.copy(), radius),
+        container,
+        contact_law,
+        friction_law,
+        lists,
+        xi,
+        bottom_xi,
+        out,
+        dt,
+        update,
+    )
+    pairs = {(int(i), int(j)): xi[p] for p, (i, j) in enumerate(pair_idx) if xi[p].any()}
+    bottom = {divmod(c, pieces): bottom_xi[c] for c in range(n * pieces) if bottom_xi[c].any()}
+    listed = {(int(i), int(j)) for i, j in pair_idx}
+    return out.force, out.torque, pairs, bottom, listed
+
+
+def fixed_stop(steps, floor_z=-10.0, force_tol=0.0, check_every=50):
+    """A StopRule of exactly ``steps`` steps (no other test, unless ``force_tol``)."""
+    return make(
+        StopRule,
+        t_min=0.0,
+        t_max=math.inf,
+        ke_tol=0.0,
+        force_tol=force_tol,
+        check_every=check_every,
+        overlap_limit=0.5,
+        floor_z=floor_z,
+        max_steps=steps,
+    )
+
+
+def frictional_run(
+    state,
+    spin,
+    history,
+    *,
+    steps,
+    dt,
+    profile=None,
+    contact_law=None,
+    friction_law,
+    push=None,
+    skin=SKIN,
+    g=G,
+):
+    """run_frictional_dynamics of exactly ``steps`` fixed steps ``dt``, in place.
+
+    ``state`` is a Grains record (:func:`grains`), ``spin`` a Spins record, ``history`` a
+    History; ``contact_law`` defaults to the undamped :func:`law`.  Returns its
+    DynamicsResult.
+    """
+    profile = profile_of(Bottom(), WIDTH) if profile is None else profile
+    contact_law = law() if contact_law is None else contact_law
+    push = np.zeros_like(state.pos) if push is None else push
+    return run_frictional_dynamics(
+        state,
+        spin,
+        box(profile, g),
+        contact_law,
+        friction_law,
+        history,
+        push,
+        skin,
+        step_rule(dt, dt, 30.0, 30.0),
+        fixed_stop(steps, profile.min_height - 10.0),
+    )
+
+
+def new_history(n, profile):
+    """An empty History for N disks on ``profile``."""
+    return empty_history(n, max(profile.n_arcs, 1))
+
+
+def frictional_fire(
+    state,
+    spin,
+    container,
+    contact_law,
+    friction_law,
+    history,
+    *,
+    dt_start,
+    force_tol=1e-9,
+    max_steps=400_000,
+    skin=SKIN,
+):
+    """run_frictional_fire in place (FIRE's rule of the study's quench); returns its FireResult."""
+    rule = make(FireRule, dt_start=dt_start, dt_max=1e-2, steps_per_period=3.0)
+    stop = make(
+        StopRule,
+        t_min=0.0,
+        t_max=math.inf,
+        ke_tol=0.0,
+        force_tol=force_tol,
+        check_every=50,
+        overlap_limit=0.25,
+        floor_z=-math.inf,
+        max_steps=max_steps,
+    )
+    return run_frictional_fire(
+        state, spin, container, contact_law, friction_law, history, skin, rule, stop
+    )
