@@ -23,10 +23,13 @@ import pytest
 
 import naive
 from engine_setup import (
+    HIGH,
     K_BOTTOM,
+    KT_RATIO,
     PROFILES,
     SKIN,
     WIDTH,
+    K,
     forces,
     friction,
     frictional_forces_of,
@@ -40,6 +43,7 @@ from engine_setup import (
     new_history,
     profile_of,
     run,
+    sphere_inertia,
     spins,
 )
 from granstudy.engine import dynamics as dyn
@@ -234,3 +238,308 @@ def test_mu_zero_dynamics_is_the_frictionless_dynamics(rng):
     np.testing.assert_allclose(state.vel, vel, rtol=0, atol=1e-9)
     assert np.array_equal(spin.omega, omega0)
     assert np.abs(vel).max() > 0.1  # the pile is still moving: a real comparison
+
+
+# --- 2. analytic motions ---------------------------------------------------------------------
+
+R_DISK, MU = 0.5, 0.5
+M_DISK = disk_mass(R_DISK)
+#: The disk on the bottom: its own k (K_BOTTOM), the tangential spring a k_t of it.
+DELTA_REST = (M_DISK * G / (K_BOTTOM * math.sqrt(R_DISK))) ** (2 / 3)
+SPRING = math.sqrt(R_DISK * DELTA_REST) * KT_RATIO * K_BOTTOM
+#: A strong bottom damping, gamma = gamma_t = 400, damps the spring's oscillation (at the
+#: rate a gamma_t / 2 = 2.9 with the rotation frozen) in a few time units.
+PUSH_LAW = {"k_bottom": K_BOTTOM, "gamma_bottom": 400.0}
+PUSH_FRICTION = {"damping_ratio": 1.0}
+
+
+def pushed_disk(push, frozen, chunks, chunk_steps, dt=1e-3):
+    """A disk at rest on the flat bottom, pushed along x by ``push``; runs ``chunks`` runs.
+
+    Returns the state after each run: rows (t, x, vx, omega, angle, xi_x, xi_z).
+    """
+    pos = np.array([[3.0, R_DISK - DELTA_REST]])
+    state = grains(pos, np.array([R_DISK]), np.zeros((1, 2)))
+    spin = spins(np.zeros(1), np.array([R_DISK]), np.inf if frozen else None)
+    history = new_history(1, FLAT)
+    rows, t = [(0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0)], 0.0
+    for _ in range(chunks):
+        result = frictional_run(
+            state,
+            spin,
+            history,
+            steps=chunk_steps,
+            dt=dt,
+            contact_law=law(0.0, **PUSH_LAW),
+            friction_law=friction(MU, **PUSH_FRICTION),
+            push=np.array([[push, 0.0]]),
+            profile=LONG,
+        )
+        t += result.time
+        rows.append(
+            (
+                t,
+                state.pos[0, 0],
+                state.vel[0, 0],
+                spin.omega[0],
+                spin.angle[0],
+                *history.bottom[0, 0],
+            )
+        )
+        assert abs(state.vel[0, 1]) < 1e-12  # the friction has no normal part on the flat bottom
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("load", [0.4, 0.8, 1.5])
+def test_pushed_disk_without_rotation_sticks_then_slides(load):
+    """Rotation frozen (I = inf), push F = load mu m g along x, applied at t = 0.
+
+    Below mu m g the disk ends at rest where the tangential force balances the push,
+    a k_t xi = F.  On the way the spring overshoots (undamped, to 2 F): below mu m g / 2
+    it never slips, the disk moves only by the spring's stretch, xi = x - x0 (both grow
+    by the same v dt), bounded by 2 F / (a k_t); at 0.8 it slips during the overshoot
+    (x - x0 > xi) and then sticks.  Above mu m g it slides with the acceleration
+    (F - mu m g) / m.
+    """
+    push = load * MU * M_DISK * G
+    rows = pushed_disk(push, True, 20, 500)
+    t, x, vx, omega, _, xi_x, xi_z = rows.T
+    assert np.all(omega == 0.0) and np.all(xi_z == 0.0)
+    if load < 1:
+        assert SPRING * xi_x[-1] == pytest.approx(push, rel=1e-8)
+        assert abs(vx[-1]) < 1e-9
+        assert SPRING * np.abs(xi_x).max() < MU * M_DISK * G  # Coulomb's limit never passed
+    if load < 0.5:
+        np.testing.assert_allclose(xi_x, x - 3.0, rtol=0, atol=1e-12)
+        assert np.all(np.abs(xi_x) <= 2 * push / SPRING)
+    elif load < 1:
+        assert x[-1] - 3.0 > 1.5 * xi_x[-1]  # the slip of the overshoot
+        np.testing.assert_allclose(np.diff(x[-5:]), 0.0, atol=1e-11)  # stuck since
+    else:
+        acceleration = np.diff(vx[2:]) / np.diff(t[2:])
+        np.testing.assert_allclose(acceleration, (push - MU * M_DISK * G) / M_DISK, rtol=1e-9)
+
+
+@pytest.mark.parametrize("load", [0.4, 0.95, 1.5])
+def test_pushed_disk_rolls_then_slips(load):
+    """Rotation free (I = 2/5 m r^2), push F = load 3.5 mu m g at the centre.
+
+    Rolling without slipping: m a = F - f, I a / r = f r, so a = F / (1.4 m), the friction
+    f = (2/7) F and r omega = -v; it needs f <= mu m g, F <= 3.5 mu m g.  Above, the disk
+    slips: a = (F - mu m g) / m and d omega / dt = -mu m g r / I.  The kinematics of the
+    spring: xi grows by (v + r omega) dt, so xi = (x - x0) + r (angle - angle0) as long as
+    the contact never slipped (below half the limit, where the spring's overshoot stays
+    under it; at 0.95 it slips at the start and then rolls).
+    """
+    push = load * 3.5 * MU * M_DISK * G
+    inertia = sphere_inertia(R_DISK)
+    rows = pushed_disk(push, False, 10, 1000)
+    t, x, vx, omega, angle, xi_x, xi_z = rows.T
+    assert np.all(xi_z == 0.0)
+    late = slice(5, None)  # the spring's oscillation has died out (e^-20 by t = 5)
+    acceleration = np.diff(vx[late]) / np.diff(t[late])
+    spin_up = np.diff(omega[late]) / np.diff(t[late])
+    if load < 1:
+        np.testing.assert_allclose(acceleration, push / (1.4 * M_DISK), rtol=1e-9)
+        np.testing.assert_allclose(spin_up, -push / (1.4 * M_DISK * R_DISK), rtol=1e-9)
+        np.testing.assert_allclose(R_DISK * omega[late], -vx[late], rtol=1e-10)
+        np.testing.assert_allclose(SPRING * xi_x[late], 2 / 7 * push, rtol=1e-9)
+        slip = x - 3.0 + R_DISK * angle - xi_x
+        if load < 0.5:
+            np.testing.assert_allclose(slip, 0.0, rtol=0, atol=1e-11)
+        else:
+            assert slip[-1] > xi_x[-1]  # slipped at the start
+            np.testing.assert_allclose(np.diff(slip[late]), 0.0, atol=1e-11)  # rolls since
+    else:
+        np.testing.assert_allclose(acceleration, (push - MU * M_DISK * G) / M_DISK, rtol=1e-9)
+        np.testing.assert_allclose(spin_up, -MU * M_DISK * G * R_DISK / inertia, rtol=1e-9)
+        assert vx[-1] + R_DISK * omega[-1] > 1.0  # slipping, faster and faster
+
+
+def oblique(r0, r1, vn, vt, angle, gap=0.02):
+    """Two disks without spin, ``gap / vn`` before touching along n = (cos, sin) angle.
+
+    The relative velocity v0 - v1 = -vn n + vt t, zero momentum.  Returns (state,
+    spins, history, n, t).
+    """
+    radius = np.array([r0, r1])
+    mass = disk_mass(radius)
+    n = np.array([math.cos(angle), math.sin(angle)])
+    t = np.array([-n[1], n[0]])
+    relative = -vn * n + vt * t
+    p1 = np.array([5.0, HIGH])
+    pos = np.array([p1 + (r0 + r1) * n - gap / vn * relative, p1])
+    vel = np.array([mass[1] / mass.sum() * relative, -mass[0] / mass.sum() * relative])
+    state = grains(pos, radius, vel)
+    return state, spins(np.zeros(2), radius), new_history(2, FLAT), n, t
+
+
+def kinetic(state, spin):
+    """Translational plus rotational kinetic energy (m0 g d)."""
+    return float(
+        0.5 * state.mass @ np.sum(state.vel**2, axis=1) + 0.5 * spin.inertia @ spin.omega**2
+    )
+
+
+def test_sliding_oblique_collision_impulses():
+    """mu = 0.01, no gravity, no damping: the contact slides from its first step to its last.
+
+    Then f_t = -mu f_n at every step, so the tangential impulse is J_t = mu J_n, and both
+    disks spin up by the same torque impulse r J_t: I_i omega_i = r_i mu J_n.  J_n follows
+    from the momentum change, |dp_0| = sqrt(1 + mu^2) J_n up to the turn of the line of
+    centres during the contact (theta ~ vt t_c / (r0 + r1) ~ 0.01: 1e-5 relative), and is
+    Hertz's 2 m_eff vn up to the centrifugal term vt^2 / (r0 + r1) of the turning line of
+    centres (2e-3 here).  The slip speed falls linearly with the tangential impulse,
+    s = vt - J_t (1 / m_eff + r0^2 / I0 + r1^2 / I1), and stays positive; the friction
+    dissipates J_t (s_0 + s_1) / 2, up to the normal velocity turned into the tangent by
+    the line's turn (theta vn / vt ~ 4 %: measured 1.3 %).
+    """
+    mu, vn, vt, (r0, r1) = 0.01, 1.0, 0.3, (0.4, 0.6)
+    state, spin, history, n, t = oblique(r0, r1, vn, vt, 0.7)
+    mass, inertia = state.mass, spin.inertia
+    meff = mass.prod() / mass.sum()
+    e0, vel0 = kinetic(state, spin), state.vel.copy()
+    frictional_run(state, spin, history, steps=8000, dt=1e-5, friction_law=friction(mu), g=0.0)
+    assert np.all(history.partner == -1), "the contact has opened"
+    dp0 = mass[0] * (state.vel[0] - vel0[0])
+    np.testing.assert_allclose(mass @ state.vel, 0.0, atol=1e-14)
+    impulse = inertia * spin.omega / state.radius  # r_i J_t = I_i omega_i
+    assert impulse[0] == pytest.approx(impulse[1], rel=1e-12)
+    normal = np.linalg.norm(dp0) / math.sqrt(1 + mu * mu)
+    assert impulse[0] == pytest.approx(mu * normal, rel=1e-4)
+    assert normal == pytest.approx(2 * meff * vn, rel=3e-3)
+    np.testing.assert_allclose(spin.omega, 2 * mu * meff * vn * state.radius / inertia, rtol=3e-3)
+    slip_after = vt - impulse[0] * (1 / meff + (state.radius**2 / inertia).sum())
+    assert slip_after > 0.5 * vt
+    assert e0 - kinetic(state, spin) == pytest.approx(impulse[0] * (vt + slip_after) / 2, rel=3e-2)
+
+
+def pair_spring(state, history, constants):
+    """(Hertz energy, a, |xi|^2) of the pair (0, 1) (zeros when apart)."""
+    k, kt = constants
+    d = state.pos[0] - state.pos[1]
+    d[0] = naive.min_image(d[0], WIDTH)
+    delta = state.radius.sum() - math.hypot(*d)
+    if delta <= 0:
+        return 0.0, 0.0, 0.0
+    reff = state.radius.prod() / state.radius.sum()
+    xi = stored_pairs(history).get((0, 1), np.zeros(2))
+    return 0.4 * k * math.sqrt(reff) * delta**2.5, math.sqrt(reff * delta), float(xi @ xi)
+
+
+@pytest.mark.parametrize("vt", [0.3, 1.0])
+def test_sticking_collision_energy(vt):
+    """mu = 100, no damping: E changes through the collision by W_a alone (module doc).
+
+    E = kinetic (with rotation) + Hertz + a k_t |xi|^2 / 2, followed one step at a time
+    (a run of one step per call: test_two_runs_equal_one_run shows that this is the
+    same trajectory, bit for bit); W_a = sum k_t |xi|^2 / 2 da by the trapezoid rule.
+    Measured: E loses 1.3e-4 (vt = 0.3) and 2.2e-3 (vt = 1) of itself, W_a accounts for
+    all but 1e-8 and 2e-7 of it, a rest that shrinks with dt (the projection's
+    O(dtheta^2) per step, and the steps where the contact slides as f_n -> 0 at its
+    end).
+    """
+    dt = 1e-5
+    state, spin, history, _, _ = oblique(0.4, 0.6, 1.0, vt, 0.7)
+    constants = (K, KT_RATIO * K)
+    e0 = kinetic(state, spin)
+    work, previous = 0.0, (0.0, 0.0)
+    drift = []
+    for _ in range(8000):
+        frictional_run(state, spin, history, steps=1, dt=dt, friction_law=friction(100.0), g=0.0)
+        hertz, a, xi2 = pair_spring(state, history, constants)
+        work += 0.5 * constants[1] * 0.5 * (xi2 + previous[1]) * (a - previous[0])
+        previous = (a, xi2)
+        drift.append(kinetic(state, spin) + hertz + 0.5 * a * constants[1] * xi2 - e0 - work)
+    assert np.all(history.partner == -1), "the collision is over"
+    loss = e0 - kinetic(state, spin)
+    assert loss > 1e-4 * e0  # not conserved ...
+    assert abs(loss + work) < 1e-6 * e0  # ... by W_a
+    assert np.abs(drift).max() < 1e-6 * e0  # at every step
+    assert np.all(spin.omega > 0)  # the spins were driven (the rolling contact turned both)
+
+
+# --- 3. energy of a pile without damping ------------------------------------------------------
+
+
+def pile_springs(state, history, contact_law):
+    """Energy (kinetic, gravity, Hertz, springs) of disks on the flat bottom, and the springs.
+
+    Returns (E without kinetic, a (N, N + 1), |xi|^2 (N, N + 1)): column N is the bottom.
+    """
+    pos, radius, mass = state.pos, state.radius, state.mass
+    n = len(radius)
+    k, kb = contact_law.stiffness, contact_law.bottom_stiffness
+    i, j = np.triu_indices(n, 1)
+    dx = pos[i, 0] - pos[j, 0]
+    dx -= WIDTH * np.round(dx / WIDTH)
+    delta = radius[i] + radius[j] - np.hypot(dx, pos[i, 1] - pos[j, 1])
+    reff = radius[i] * radius[j] / (radius[i] + radius[j])
+    touch = delta > 0
+    a = np.zeros((n, n + 1))
+    a[i[touch], j[touch]] = np.sqrt(reff[touch] * delta[touch])
+    energy = float(mass @ pos[:, 1]) * G + 0.4 * k * float(
+        np.sum(np.sqrt(reff[touch]) * delta[touch] ** 2.5)
+    )
+    bottom = radius - pos[:, 1]
+    on = bottom > 0
+    a[on, n] = np.sqrt(radius[on] * bottom[on])
+    energy += 0.4 * kb * float(np.sum(np.sqrt(radius[on]) * bottom[on] ** 2.5))
+    xi2 = np.zeros((n, n + 1))
+    for (p, q), xi in stored_pairs(history).items():
+        xi2[p, q] = xi @ xi
+    xi2[:, n] = np.sum(history.bottom[:, 0] ** 2, axis=1)
+    kt = np.full(n + 1, KT_RATIO * k)
+    kt[n] = KT_RATIO * kb
+    assert np.all(a[xi2 > 0] > 0), "a stored displacement belongs to a touching contact"
+    return energy + 0.5 * float(np.sum(kt * a * xi2)), a, xi2, kt
+
+
+@pytest.mark.parametrize("mu", [100.0, 0.5])
+def test_pile_energy_without_damping(rng, mu):
+    """30 disks colliding in a loose pile on the flat bottom, no damping, 2000 steps of 1e-4.
+
+    E - W_a (module doc) never rises by more than 1e-5 of the kinetic energy (measured:
+    2e-6, as the frictionless test_energy_conserved_without_damping allows): the rest is
+    velocity Verlet's bounded error, O((dt / t_c)^2) of the energy in the contacts, and
+    sliding (at mu = 0.5, and at mu = 100 in the last steps of every contact that opens,
+    where mu f_n -> 0 faster than a k_t xi) only dissipates.  E itself is not conserved:
+    W_a is 1e-3 to 5e-2 of the kinetic energy.
+    """
+    pos, vel, radius = gas(rng, 30, WIDTH, 0.6, 6.0, 0.2)
+    state = grains(pos, radius, vel)
+    spin = spins(rng.normal(0.0, 1.0, 30), radius)
+    history = new_history(30, FLAT)
+    contact_law = law(0.0, K_BOTTOM)
+    # 6 time units with damping first: a pile with lasting contacts
+    frictional_run(
+        state,
+        spin,
+        history,
+        steps=15000,
+        dt=4e-4,
+        contact_law=law(20.0, K_BOTTOM),
+        friction_law=friction(mu),
+    )
+    potential, a_old, xi2_old, kt = pile_springs(state, history, contact_law)
+    e0, ke0 = potential + kinetic(state, spin), kinetic(state, spin)
+    assert np.count_nonzero(a_old) > 10
+    work, budget = 0.0, []
+    for _ in range(2000):
+        frictional_run(
+            state,
+            spin,
+            history,
+            steps=1,
+            dt=1e-4,
+            contact_law=contact_law,
+            friction_law=friction(mu),
+        )
+        potential, a, xi2, _ = pile_springs(state, history, contact_law)
+        work += 0.25 * float(np.sum(kt * (xi2 + xi2_old) * (a - a_old)))
+        a_old, xi2_old = a, xi2
+        budget.append(potential + kinetic(state, spin) - e0 - work)
+    assert np.max(budget) < 1e-5 * ke0
+    assert abs(work) > 1e-3 * ke0  # W_a is no rounding
+    if mu < 1:
+        assert budget[-1] < -1e-3 * ke0  # sliding dissipated
