@@ -30,8 +30,10 @@ from engine_setup import (
     SKIN,
     WIDTH,
     K,
+    box,
     forces,
     friction,
+    frictional_fire,
     frictional_forces_of,
     frictional_run,
     gas,
@@ -45,11 +47,17 @@ from engine_setup import (
     run,
     sphere_inertia,
     spins,
+    step_rule,
 )
 from granstudy.engine import dynamics as dyn
-from granstudy.engine.records import History
-from granstudy.packing import disk_mass
-from granstudy.params import Bottom, G
+from granstudy.engine.friction_contacts import frictional_contact_list
+from granstudy.engine.friction_dynamics import run_frictional_dynamics
+from granstudy.engine.neighbours import wrap_x
+from granstudy.engine.records import History, StopRule, make
+from granstudy.gas import initial_state
+from granstudy.geometry import BottomProfile
+from granstudy.packing import disk_mass, kernel_records
+from granstudy.params import Bottom, G, Scenario
 
 FLAT = profile_of(Bottom())
 #: A flat bottom so wide that the pushed disk never crosses the seam (x needs no unwrapping).
@@ -543,3 +551,318 @@ def test_pile_energy_without_damping(rng, mu):
     assert abs(work) > 1e-3 * ke0  # W_a is no rounding
     if mu < 1:
         assert budget[-1] < -1e-3 * ke0  # sliding dissipated
+
+
+# --- 4. the history: across list builds, dropped at an opening, kept between runs ----------
+
+
+@pytest.fixture(scope="module")
+def moving_pile():
+    """30 disks a while after their fall, still moving, with lasting contacts: (state, spins,
+    history) after 4 time units of damped frictional dynamics (mu = 0.5)."""
+    rng = np.random.default_rng(7)
+    pos, vel, radius = gas(rng, 30, WIDTH, 0.6, 6.0, 0.5)
+    state = grains(pos, radius, vel)
+    spin = spins(rng.normal(0.0, 1.0, 30), radius)
+    history = new_history(30, FLAT)
+    frictional_run(
+        state,
+        spin,
+        history,
+        steps=10000,
+        dt=4e-4,
+        contact_law=law(20.0, K_BOTTOM),
+        friction_law=friction(0.5),
+    )
+    assert (
+        len(stored_pairs(history)) >= 10 and np.abs(state.vel).max() > 0.05 and history.bottom.any()
+    )
+    return state, spin, history
+
+
+def assert_same_run(a, b, rtol=0.0):
+    """Two (state, spins, history) triples equal: bit for bit (rtol = 0) or to rtol."""
+    for x, y in [(a[0].pos, b[0].pos), (a[0].vel, b[0].vel), (a[1].omega, b[1].omega)]:
+        np.testing.assert_allclose(x, y, rtol=rtol, atol=rtol * np.abs(x).max())
+    np.testing.assert_allclose(a[1].angle, b[1].angle, rtol=rtol, atol=rtol)
+    assert_same_history(a[2], b[2], rtol)
+
+
+def test_history_is_carried_across_list_builds(moving_pile):
+    """Skins 0.1 and 0.5: the lists are built at other times (the contacts' displacements
+    go through the History at every build), the trajectory is the same.
+
+    Measured: bit for bit (the pair list's order of the touching pairs does not depend on
+    the skin here); asked: 1e-12.  A history dropped or mixed up at a build would change
+    the tangential forces by O(1).
+    """
+    runs = []
+    for skin in (0.1, 0.5):
+        copy = copy_state(*moving_pile)
+        result = frictional_run(
+            *copy,
+            steps=3000,
+            dt=1e-4,
+            contact_law=law(20.0, K_BOTTOM),
+            friction_law=friction(0.5),
+            skin=skin,
+        )
+        runs.append((copy, result.rebuilds))
+    assert runs[0][1] > runs[1][1] + 3
+    assert_same_run(runs[0][0], runs[1][0], rtol=1e-12)
+    assert len(stored_pairs(runs[0][0][2])) >= 5
+
+
+def test_history_is_dropped_when_a_contact_opens():
+    """A spinning disk bounces on the flat bottom (gravity, no damping, mu = 0.3).
+
+    While it touches, its xi grows (and is cut at the Coulomb limit); the step it leaves,
+    the History's xi is zero, and stays so in flight; at the first step of the next
+    landing xi is this step's growth alone, g = (v_x + r omega) dt (in flight v_x and
+    omega do not change, so the step's velocities are the ones before it), cut at the
+    Coulomb limit of the new contact's small overlap: |a k_t xi| <= mu f_n, |xi| <=
+    mu delta / ratio.  An old xi kept would show in the sign or the size.
+    """
+    r = 0.5
+    state = grains(np.array([[3.0, r + 0.05]]), np.array([r]), np.array([[0.4, -1.0]]))
+    spin = spins(np.array([2.0]), np.array([r]))
+    history = new_history(1, FLAT)
+    dt = 1e-4
+
+    def step(steps=1):
+        vx, omega = state.vel[0, 0], spin.omega[0]
+        frictional_run(
+            state,
+            spin,
+            history,
+            steps=steps,
+            dt=dt,
+            contact_law=law(0.0, K_BOTTOM),
+            friction_law=friction(0.3),
+        )
+        return (vx + r * omega) * dt
+
+    for landing in range(2):
+        steps = 0
+        while not history.bottom.any():  # fall until the contact begins
+            growth = step()
+            steps += 1
+            assert steps < 1000
+        xi_first = history.bottom[0, 0].copy()
+        if landing == 1:
+            cap = 0.3 * (r - state.pos[0, 1]) / KT_RATIO
+            want = math.copysign(min(abs(growth), cap), growth)
+            assert xi_first[0] == pytest.approx(want, rel=1e-12) and xi_first[1] == 0.0
+        largest, steps = 0.0, 0
+        while history.bottom.any():  # the contact lasts (a few hundred steps)
+            largest = max(largest, abs(history.bottom[0, 0, 0]))
+            step()
+            steps += 1
+            assert steps < 3000, "the History keeps a displacement after the contact"
+        assert state.pos[0, 1] > r and state.vel[0, 1] > 0  # it has left the bottom
+        for _ in range(100):  # in flight
+            step()
+            assert np.all(history.bottom == 0.0)
+        assert largest > 50 * abs(xi_first[0])  # the first contact's xi was no small thing
+        if landing == 0:  # most of the flight in one run, to 0.05 before the landing
+            step(int((2 * state.vel[0, 1] / G - 0.05) / dt))
+            assert np.all(history.bottom == 0.0) and state.pos[0, 1] > r
+
+
+@pytest.mark.parametrize("gamma", [0.0, 20.0])
+def test_two_runs_equal_one_run(moving_pile, gamma):
+    """A run of 2M steps against two runs of M: bit for bit without damping.
+
+    Each run starts with a force evaluation of the state it is given, without growing
+    xi; without damping that gives the forces of the last step of the run before (the
+    same xi, as the History keeps it), at sliding contacts too (checked: some slide),
+    and the lists rebuilt at the start change no sum here.  With damping it is not bit
+    for bit: the restart's evaluation damps with the full-step velocities where a
+    continuing run kicks with the forces of the half-step ones (as a new ``run`` of
+    LAMMPS does): a difference O(gamma dt) in one kick, 1e-6 here.
+    """
+    m = 1000
+    contact_law, friction_law = law(gamma, K_BOTTOM), friction(0.5)
+    one, two = copy_state(*moving_pile), copy_state(*moving_pile)
+    frictional_run(*one, steps=2 * m, dt=1e-4, contact_law=contact_law, friction_law=friction_law)
+    for _ in range(2):
+        frictional_run(*two, steps=m, dt=1e-4, contact_law=contact_law, friction_law=friction_law)
+    if gamma == 0.0:
+        assert_same_run(one, two)
+        state = one[0]
+        wrap_x(state.pos, WIDTH)
+        contacts = frictional_contact_list(state, box(FLAT), contact_law, friction_law, one[2])
+        assert contacts.sliding.any() and not contacts.sliding.all()
+    else:
+        assert_same_run(one, two, rtol=1e-4)
+        assert not np.array_equal(one[0].vel, two[0].vel)
+
+
+# --- 5. determinism ------------------------------------------------------------------------
+
+
+def settle_and_quench(scenario, seed, friction_law):
+    """The protocol's two stages with the frictional kernels: damped dynamics with the
+    adaptive step until settled, then FIRE to force_tol.  Returns (records, results)."""
+    proto = scenario.protocol
+    state = initial_state(scenario, seed)
+    profile = BottomProfile.from_bottom(scenario.bottom, scenario.width)
+    state_, container, contact_law = kernel_records(scenario, state, profile)
+    n = scenario.n_particles
+    spin = spins(np.zeros(n), state.radius)
+    history = new_history(n, profile)
+    stop = make(
+        StopRule,
+        t_min=proto.settle_min_time,
+        t_max=proto.settle_max_time,
+        ke_tol=proto.settle_kinetic_energy,
+        force_tol=0.0,
+        check_every=50,
+        overlap_limit=proto.max_overlap_fraction * float(state.radius.min()),
+        floor_z=profile.min_height - scenario.largest_radius,
+        max_steps=2**62,
+    )
+    settled = run_frictional_dynamics(
+        state_,
+        spin,
+        container,
+        contact_law,
+        friction_law,
+        history,
+        np.zeros((n, 2)),
+        proto.skin,
+        step_rule(0.0, proto.dt_max, proto.steps_per_period, proto.steps_per_collision),
+        stop,
+    )
+    quenched = frictional_fire(
+        state_,
+        spin,
+        container,
+        contact_law,
+        friction_law,
+        history,
+        dt_start=settled.last_dt,
+        force_tol=proto.force_tol,
+        skin=proto.skin,
+    )
+    wrap_x(state_.pos, scenario.width)
+    return (state_, spin, history, container, contact_law, profile), (settled, quenched)
+
+
+SMALL_PILE = {"n_particles": 120, "width": 8.0}
+
+
+def test_frictional_kernels_are_deterministic():
+    """The same inputs, twice: the same bits out of run_frictional_dynamics (adaptive step)
+    and run_frictional_fire, and the same results."""
+    scenario = Scenario("friction", **SMALL_PILE, bottom=Bottom("arcs", arc_radius=4.0))
+    friction_law = friction(0.5, 0.3)
+    (a, ra), (b, rb) = (settle_and_quench(scenario, 4, friction_law) for _ in range(2))
+    for x, y in zip(ra, rb):
+        np.testing.assert_equal(tuple(x), tuple(y))  # (nan == nan here)
+    assert_same_run(a[:3], b[:3])
+    assert ra[0].status == dyn.DONE and ra[1].status == dyn.DONE
+
+
+# --- 6. a static frictional packing --------------------------------------------------------
+
+
+@pytest.mark.parametrize("bottom", [Bottom(), Bottom("arcs", arc_radius=4.0)], ids=["flat", "arcs"])
+def test_quenched_pile_is_static_and_obeys_coulomb(bottom):
+    """120 disks settled and relaxed with friction (mu = 0.5, bottom mu = 0.3).
+
+    FIRE stops at force and torque residuals <= 1e-9 (m g, m g d).  From the frictional
+    contact list alone: the net force and torque of every disk (sum fn n + ft t, torques
+    -r ft on both disks, gravity) vanish to the same 1e-9; fn is Hertz of the overlap; the
+    total force is fn n + ft t with n from the positions; |ft| <= mu fn (the bottom's mu
+    at the bottom) to rounding; ft = -a k_t xi where the contact sticks; the sliding flag
+    is |ft| at the limit.  The naive reference, given the History, finds the same
+    residuals.
+    """
+    mu, bottom_mu = 0.5, 0.3
+    scenario = Scenario("friction", **SMALL_PILE, bottom=bottom)
+    friction_law = friction(mu, bottom_mu)
+    (state, spin, history, container, contact_law, profile), (_, quenched) = settle_and_quench(
+        scenario, 3, friction_law
+    )
+    assert quenched.status == dyn.DONE and quenched.residual <= 1e-9
+    pos, radius, mass = state.pos, state.radius, state.mass
+    n = len(radius)
+    c = frictional_contact_list(state, container, contact_law, friction_law, history)
+    pair, ground = c.b >= 0, c.b < 0
+    assert ground.sum() >= 5 and pair.sum() > n
+
+    # the net force and torque of every disk, by hand from the list
+    force = np.zeros((n, 2))
+    force[:, 1] = -mass * G
+    torque = np.zeros(n)
+    np.add.at(force, c.a, np.stack([c.fx, c.fz], axis=1))
+    np.add.at(force, c.b[pair], -np.stack([c.fx[pair], c.fz[pair]], axis=1))
+    np.add.at(torque, c.a, -radius[c.a] * c.ft)
+    np.add.at(torque, c.b[pair], -radius[c.b[pair]] * c.ft[pair])
+    residual = max(np.max(np.hypot(*force.T) / (mass * G)), np.max(np.abs(torque) / (mass * G)))
+    assert residual <= 1e-9 + 1e-12
+    assert residual == pytest.approx(quenched.residual, rel=1e-3)
+    assert np.max(np.abs(torque) / (mass * G)) > 1e-13  # the torques are there to balance
+
+    # every contact from the positions: n, Hertz, Coulomb, the spring
+    arcs = naive_arcs(profile)
+    k_t = np.where(pair, KT_RATIO * contact_law.stiffness, KT_RATIO * contact_law.bottom_stiffness)
+    limit = np.where(pair, mu, bottom_mu) * c.fn
+    normal = np.zeros((len(c.a), 2))
+    reff = np.zeros(len(c.a))
+    for m_, (a, b, arc) in enumerate(zip(c.a, c.b, c.arc)):
+        if b >= 0:
+            dx = naive.min_image(pos[a, 0] - pos[b, 0], scenario.width)
+            d = np.array([dx, pos[a, 1] - pos[b, 1]])
+            normal[m_] = d / np.linalg.norm(d)
+            reff[m_] = radius[a] * radius[b] / (radius[a] + radius[b])
+            assert c.overlap[m_] == pytest.approx(radius[a] + radius[b] - np.linalg.norm(d))
+        else:
+            (found,) = [x for x in naive.bottom_contacts(*pos[a], radius[a], arcs) if x[0] == arc]
+            normal[m_] = found[2:4]
+            reff[m_] = found[4]
+            assert c.overlap[m_] == pytest.approx(found[1], rel=1e-12)
+    k = np.where(pair, contact_law.stiffness, contact_law.bottom_stiffness)
+    np.testing.assert_allclose(c.fn, k * np.sqrt(reff) * c.overlap**1.5, rtol=1e-12)
+    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
+    total = c.fn[:, None] * normal + c.ft[:, None] * tangent
+    np.testing.assert_allclose(
+        np.stack([c.fx, c.fz], axis=1), total, rtol=0, atol=1e-12 * c.fn.max()
+    )
+    assert np.all(np.abs(c.ft) <= limit * (1 + 1e-12))
+    np.testing.assert_array_equal(c.sliding, np.abs(c.ft) >= (1 - 1e-6) * limit)
+    stick = ~c.sliding
+    spring = -np.sqrt(reff * c.overlap) * k_t * c.xi
+    np.testing.assert_allclose(c.ft[stick], spring[stick], rtol=1e-10, atol=1e-14)
+    assert np.max(np.abs(c.ft) / limit) > 0.5  # friction is mobilised somewhere
+    assert np.all(np.abs(c.ft[ground]) <= bottom_mu * c.fn[ground] * (1 + 1e-12))
+
+    # the naive reference from the History
+    xi_bottom = {
+        (i, p): history.bottom[i, p]
+        for i in range(n)
+        for p in range(history.bottom.shape[1])
+        if history.bottom[i, p].any()
+    }
+    naive_force, naive_torque, *_ = naive.frictional_forces(
+        pos,
+        np.zeros((n, 2)),
+        np.zeros(n),
+        radius,
+        mass,
+        scenario.width,
+        G,
+        naive_law(contact_law),  # (at rest: no damping acts)
+        naive_friction(friction_law),
+        stored_pairs(history),
+        xi_bottom,
+        0.0,
+        False,
+        arcs,
+    )
+    # an overlap is a small difference of O(1) numbers, and the naive arcs are built on
+    # their own (their centres differ from the kernel's in the last bits): an ulp of
+    # overlap moves a force by the contact stiffness (~3e3 m g / d) times 2e-16 d
+    np.testing.assert_allclose(naive_force, force, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(naive_torque, torque, rtol=0, atol=1e-11)
