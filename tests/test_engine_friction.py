@@ -669,6 +669,63 @@ def test_history_is_dropped_when_a_contact_opens():
             assert np.all(history.bottom == 0.0) and state.pos[0, 1] > r
 
 
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="engine bug: the bottom's xi is kept per arc piece (History.bottom[i, piece]), so "
+    "a contact that moves across a smooth join, and never opens, restarts from xi = 0 "
+    "(friction._bottom_forces zeroes the piece it leaves): its static friction is lost",
+)
+def test_bottom_history_follows_a_contact_across_a_smooth_join():
+    """A disk rolls down the hill of the study's profile into the valley, in contact all along.
+
+    The join of the convex and the concave arc at x = W/2 is smooth (the slope is
+    continuous, docs/model.md), and a disk rolling across it (no slip needed:
+    tan(theta) = 0.63 < 3.5 mu) never leaves the bottom (v^2 / (R + r) = 0.3 g <
+    g cos(theta) = 0.78 g).  Its contact lasts, so its tangential displacement, which
+    carries the rolling disk's static friction (2/7) m g sin(theta), must go on from
+    where it was; only a contact that opens drops it (issue #18: "kept while the contact
+    lasts").  The Hertz law's R_eff changes at the join (the normal force and a jump by
+    sqrt((R + r) / (R - r)) = 1.13), xi itself need not.  Measured: |xi| falls from
+    2.3e-4 to 9.5e-7 in the step the contact point crosses the join, and turns round.
+    """
+    profile = profile_of(PROFILES["arcs"])
+    big_r, r = 4.0, 0.5
+    theta = 0.45  # from the hilltop; the join is at sin(theta) = (W / 4) / R = 0.625
+    normal = np.array([math.sin(theta), math.cos(theta)])
+    pos = np.array([[profile.cx[0], profile.cz[0]]]) + (big_r + r - 1e-3) * normal
+    state = grains(pos, np.array([r]), np.zeros((1, 2)))
+    spin = spins(np.zeros(1), np.array([r]))
+    history = new_history(1, profile)
+    rules = {
+        "dt": 1e-4,
+        "profile": profile,
+        "contact_law": law(0.0, K_BOTTOM, 20.0),
+        "friction_law": friction(0.5),
+    }
+    for _ in range(400):  # in runs of 100 steps to the run in which the join is crossed
+        before = copy_state(state, spin, history)
+        frictional_run(state, spin, history, steps=100, **rules)
+        if history.bottom[0, 1].any():
+            break
+    state, spin, history = before
+    assert history.bottom[0, 0].any() and not history.bottom[0, 1].any()
+    xi = [history.bottom[0].sum(axis=0).copy()]
+    while not history.bottom[0, 1].any():
+        frictional_run(state, spin, history, steps=1, **rules)
+        assert history.bottom[0].any(), "the contact never opens"
+        xi.append(history.bottom[0].sum(axis=0).copy())
+    # it rolls: the surfaces' relative velocity at the contact (module doc) nearly vanishes
+    n = state.pos[0] - (profile.cx[0], profile.cz[0])
+    n /= np.linalg.norm(n)
+    v = state.vel[0]
+    slip = v - (v @ n) * n - r * spin.omega[0] * np.array([-n[1], n[0]])
+    assert np.linalg.norm(slip) < 0.05 * np.linalg.norm(v) and np.linalg.norm(v) > 0.5
+    before, after = np.linalg.norm(xi[-2]), np.linalg.norm(xi[-1])
+    assert before > 1e-4
+    assert after == pytest.approx(before, rel=0.25)
+
+
 @pytest.mark.parametrize("gamma", [0.0, 20.0])
 def test_two_runs_equal_one_run(moving_pile, gamma):
     """A run of 2M steps against two runs of M: bit for bit without damping.
