@@ -273,8 +273,8 @@ def frictional_forces(
 ):
     """Forces, torques and updated tangential displacements of frictional disks.
 
-    The law of /work/notes/friction_spec.md (LAMMPS ``gran/hertz/history``), contact by
-    contact over all pairs and all bottom pieces, with (for a contact of a and b, b the
+    The law of issue #18 (LAMMPS ``gran/hertz/history``, docs/model.md#friction), contact
+    by contact over all pairs and all bottom pieces, with (for a contact of a and b, b the
     bottom or a disk) n the unit vector from b to a, t = (-n_z, n_x), delta > 0:
 
     - f_n = max(0, K delta^(3/2) - gamma m_eff v_n), K = k sqrt(R_eff);
