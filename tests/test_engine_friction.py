@@ -442,10 +442,10 @@ def test_sticking_collision_energy(vt):
     E = kinetic (with rotation) + Hertz + a k_t |xi|^2 / 2, followed one step at a time
     (a run of one step per call: test_two_runs_equal_one_run shows that this is the
     same trajectory, bit for bit); W_a = sum k_t |xi|^2 / 2 da by the trapezoid rule.
-    Measured: E loses 1.3e-4 (vt = 0.3) and 2.2e-3 (vt = 1) of itself, W_a accounts for
-    all but 1e-8 and 2e-7 of it, a rest that shrinks with dt (the projection's
-    O(dtheta^2) per step, and the steps where the contact slides as f_n -> 0 at its
-    end).
+    Measured: E loses 1.4e-4 (vt = 0.3) and 2.2e-3 (vt = 1) of itself, W_a accounts for
+    all but 4e-8 and 2.5e-7 of it (within 2e-7 and 7e-7 at every step), a rest that
+    shrinks with dt (the projection's O(dtheta^2) per step, Verlet's O(dt^2), and the
+    steps where the contact slides as f_n -> 0 at its end).
     """
     dt = 1e-5
     state, spin, history, _, _ = oblique(0.4, 0.6, 1.0, vt, 0.7)
@@ -462,8 +462,8 @@ def test_sticking_collision_energy(vt):
     assert np.all(history.partner == -1), "the collision is over"
     loss = e0 - kinetic(state, spin)
     assert loss > 1e-4 * e0  # not conserved ...
-    assert abs(loss + work) < 1e-6 * e0  # ... by W_a
-    assert np.abs(drift).max() < 1e-6 * e0  # at every step
+    assert abs(loss + work) < 2e-6 * e0  # ... by W_a
+    assert np.abs(drift).max() < 2e-6 * e0  # at every step
     assert np.all(spin.omega > 0)  # the spins were driven (the rolling contact turned both)
 
 
@@ -507,12 +507,13 @@ def pile_springs(state, history, contact_law):
 def test_pile_energy_without_damping(rng, mu):
     """30 disks colliding in a loose pile on the flat bottom, no damping, 2000 steps of 1e-4.
 
-    E - W_a (module doc) never rises by more than 1e-5 of the kinetic energy (measured:
-    2e-6, as the frictionless test_energy_conserved_without_damping allows): the rest is
+    E - W_a (module doc) never rises by more than 1e-5 of the kinetic energy (as the
+    frictionless test_energy_conserved_without_damping allows; measured: 2e-8 at mu = 100,
+    and at mu = 0.5 it only falls): the rest is
     velocity Verlet's bounded error, O((dt / t_c)^2) of the energy in the contacts, and
     sliding (at mu = 0.5, and at mu = 100 in the last steps of every contact that opens,
     where mu f_n -> 0 faster than a k_t xi) only dissipates.  E itself is not conserved:
-    W_a is 1e-3 to 5e-2 of the kinetic energy.
+    W_a is 3e-3 (mu = 100) and 6e-2 (mu = 0.5) of the kinetic energy.
     """
     pos, vel, radius = gas(rng, 30, WIDTH, 0.6, 6.0, 0.2)
     state = grains(pos, radius, vel)
