@@ -11,6 +11,7 @@ The test modules ``test_engine_*.py`` check the kernels against naive references
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numpy as np
 
@@ -249,15 +250,26 @@ KT_RATIO = 2.0 / 7.0
 GAMMAT_RATIO = 0.5
 
 
+#: A friction law as the tests state it: gamma_t as a ratio of the normal damping, the
+#: study's way (the kernels' Friction record takes gamma_t itself: :func:`kernel_friction`).
+FrictionLaw = namedtuple("FrictionLaw", "mu bottom_mu stiffness_ratio damping_ratio")
+
+
 def friction(mu, bottom_mu=None, stiffness_ratio=KT_RATIO, damping_ratio=GAMMAT_RATIO):
-    """The kernels' Friction record (the bottom's mu is ``mu`` unless told otherwise)."""
+    """A :data:`FrictionLaw` (the bottom's mu is ``mu`` unless told otherwise)."""
     bottom_mu = mu if bottom_mu is None else bottom_mu
+    return FrictionLaw(mu, bottom_mu, stiffness_ratio, damping_ratio)
+
+
+def kernel_friction(friction_law, contact_law):
+    """The kernels' Friction record of a :data:`FrictionLaw` with the normal damping of a Law."""
     return make(
         Friction,
-        mu=mu,
-        bottom_mu=bottom_mu,
-        stiffness_ratio=stiffness_ratio,
-        damping_ratio=damping_ratio,
+        mu=friction_law.mu,
+        bottom_mu=friction_law.bottom_mu,
+        stiffness_ratio=friction_law.stiffness_ratio,
+        damping=friction_law.damping_ratio * contact_law.gamma,
+        bottom_damping=friction_law.damping_ratio * contact_law.bottom_gamma,
     )
 
 
@@ -320,7 +332,7 @@ def frictional_forces_of(
         spins(omega.copy(), radius),
         container,
         contact_law,
-        friction_law,
+        kernel_friction(friction_law, contact_law),
         lists,
         xi,
         bottom_xi,
@@ -377,7 +389,7 @@ def frictional_run(
         spin,
         box(profile, g),
         contact_law,
-        friction_law,
+        kernel_friction(friction_law, contact_law),
         history,
         push,
         skin,
@@ -417,6 +429,7 @@ def frictional_fire(
         floor_z=-math.inf,
         max_steps=max_steps,
     )
+    record = kernel_friction(friction_law, contact_law)
     return run_frictional_fire(
-        state, spin, container, contact_law, friction_law, history, skin, rule, stop
+        state, spin, container, contact_law, record, history, skin, rule, stop
     )

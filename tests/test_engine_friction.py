@@ -38,6 +38,7 @@ from engine_setup import (
     frictional_run,
     gas,
     grains,
+    kernel_friction,
     law,
     naive_arcs,
     naive_friction,
@@ -96,8 +97,10 @@ def assert_same_history(h1, h2, rtol=0.0):
 def test_frictional_forces_equal_naive(disks, rng, name, mu, update):
     """40 random overlapping disks with random velocities, spins and displacements.
 
-    Every touching contact gets a displacement of up to 3 delta in a random direction
-    (a normal part included, which the update projects away), so that |f_t| / f_n =
+    Every touching contact gets a displacement of up to 3 delta: with the update in a
+    random direction (a normal part included, which the update projects away), without
+    it in the tangent plane (what every kernel stores: the 2D law works with the
+    components along t, and a normal part would be ignored), so that |f_t| / f_n =
     ratio |xi| / delta spans (0, 0.93): mu = 0.05 slides at most contacts, mu = 0.5 at
     some, mu = 100 at none but those whose damped f_n is clipped to 0.  A third of the
     contacts start from xi = 0 (a new contact: without the update one that slides has no
@@ -136,19 +139,28 @@ def test_frictional_forces_equal_naive(disks, rng, name, mu, update):
 
     _, _, touching, bottom, _ = naive_call({}, {}, 0.0, False)
 
-    def displacement(i, j=None):
+    def displacement(i, j=None, piece=None):
         if rng.random() < 1 / 3:
             return np.zeros(2)
-        if j is None:  # the bottom: the deepest overlap of the disk
-            delta = max(c[1] for c in naive.bottom_contacts(pos[i, 0], pos[i, 1], radius[i], arcs))
+        if j is None:  # the bottom, on its piece
+            _, delta, nx, nz, _ = next(
+                c
+                for c in naive.bottom_contacts(pos[i, 0], pos[i, 1], radius[i], arcs)
+                if c[0] == piece
+            )
         else:
-            d = math.hypot(naive.min_image(pos[i, 0] - pos[j, 0], WIDTH), pos[i, 1] - pos[j, 1])
-            delta = radius[i] + radius[j] - d
+            dx = naive.min_image(pos[i, 0] - pos[j, 0], WIDTH)
+            dz = pos[i, 1] - pos[j, 1]
+            d = math.hypot(dx, dz)
+            delta, nx, nz = radius[i] + radius[j] - d, dx / d, dz / d
+        size = rng.uniform(0, 3) * delta
+        if not update:  # what the kernels store: a displacement in the tangent plane
+            return size * rng.choice([-1.0, 1.0]) * np.array([-nz, nx])
         angle = rng.uniform(0, 2 * math.pi)
-        return rng.uniform(0, 3) * delta * np.array([math.cos(angle), math.sin(angle)])
+        return size * np.array([math.cos(angle), math.sin(angle)])
 
     xi_pairs = {key: displacement(*key) for key in touching}
-    xi_bottom = {key: displacement(key[0]) for key in bottom}
+    xi_bottom = {key: displacement(key[0], piece=key[1]) for key in bottom}
     apart = set(naive.pairs_within(pos, radius, WIDTH, SKIN)) - set(touching)
     assert apart, "the list should hold pairs apart"
     stale = {key: rng.normal(0.0, 0.01, 2) for key in apart}
@@ -749,7 +761,8 @@ def test_two_runs_equal_one_run(moving_pile, gamma):
         assert_same_run(one, two)
         state = one[0]
         wrap_x(state.pos, WIDTH)
-        contacts = frictional_contact_list(state, box(FLAT), contact_law, friction_law, one[2])
+        record = kernel_friction(friction_law, contact_law)
+        contacts = frictional_contact_list(state, box(FLAT), contact_law, record, one[2])
         assert contacts.sliding.any() and not contacts.sliding.all()
     else:
         assert_same_run(one, two, rtol=1e-4)
@@ -785,7 +798,7 @@ def settle_and_quench(scenario, seed, friction_law):
         spin,
         container,
         contact_law,
-        friction_law,
+        kernel_friction(friction_law, contact_law),
         history,
         np.zeros((n, 2)),
         proto.skin,
@@ -846,7 +859,9 @@ def test_quenched_pile_is_static_and_obeys_coulomb(bottom):
     assert quenched.status == dyn.DONE and quenched.residual <= 1e-9
     pos, radius, mass = state.pos, state.radius, state.mass
     n = len(radius)
-    c = frictional_contact_list(state, container, contact_law, friction_law, history)
+    c = frictional_contact_list(
+        state, container, contact_law, kernel_friction(friction_law, contact_law), history
+    )
     pair, ground = c.b >= 0, c.b < 0
     assert ground.sum() >= 5 and pair.sum() > n
 
