@@ -682,13 +682,6 @@ def test_history_is_dropped_when_a_contact_opens():
             assert np.all(history.bottom == 0.0) and state.pos[0, 1] > r
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="engine bug: the bottom's xi is kept per arc piece (History.bottom[i, piece]), so "
-    "a contact that moves across a smooth join, and never opens, restarts from xi = 0 "
-    "(friction._bottom_forces zeroes the piece it leaves): its static friction is lost",
-)
 def test_bottom_history_follows_a_contact_across_a_smooth_join():
     """A disk rolls down the hill of the study's profile into the valley, in contact all along.
 

@@ -334,7 +334,8 @@ def _coulomb_problems(arrays: _Arrays, friction: _Friction) -> list[str]:
     """|ft| <= mu fn at every contact (the bottom's mu on the bottom), and the sliding flags.
 
     |ft| <= mu fn (1 + :data:`COULOMB_RTOL`) everywhere; the ``sliding`` flag set
-    exactly where |ft| >= (1 - :data:`SLIDING_FRACTION`) mu fn (fully mobilised).
+    exactly where mu > 0 and |ft| >= (1 - :data:`SLIDING_FRACTION`) mu fn (fully mobilised;
+    a frictionless contact, mu = 0, does not slide in this sense).
     """
     fr = friction
     mu = np.where(arrays.b >= 0, fr.mu, fr.bottom_mu)
@@ -347,7 +348,7 @@ def _coulomb_problems(arrays: _Arrays, friction: _Friction) -> list[str]:
     found = _report(
         arrays, ~(size <= limit * (1 + COULOMB_RTOL)), "break Coulomb, |ft| > mu fn", numbers
     )
-    mobilised = size >= (1 - SLIDING_FRACTION) * limit
+    mobilised = (mu > 0) & (size >= (1 - SLIDING_FRACTION) * limit)
     found += _report(
         arrays,
         fr.sliding & ~mobilised,

@@ -44,7 +44,10 @@ VARIABLES: dict[str, tuple[str, str]] = {
         "d",
         "tangential elastic displacement xi . t of the contact (its history)",
     ),
-    "sliding": ("1", "1 if the contact is fully mobilised, |ft| >= (1 - 1e-6) mu fn, else 0"),
+    "sliding": (
+        "1",
+        "1 if the contact is fully mobilised, mu > 0 and |ft| >= (1 - 1e-6) mu fn, else 0",
+    ),
     "rotation_angle": (
         "rad",
         "rotation angle of the particle, counterclockwise in the (x, z) plane (x right, z up)",

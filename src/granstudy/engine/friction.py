@@ -184,6 +184,39 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
 
 
 @jit
+def _touches(x, z, r, box, a):
+    """Whether a disk at (x, z) of radius r touches piece ``a`` of the bottom."""
+    overlap, nx, nz, _ = bottom_contact(x, z, r, box.width, 1.0, box.arcs, a)
+    return overlap > 0.0 and not (nx == 0.0 and nz == 0.0)
+
+
+@jit
+def carry_across_joins(x, z, r, box, xi):
+    """Move a bottom contact's displacement to the next arc when the contact crosses a join.
+
+    ``xi`` (B, 2) holds the disk's displacement on each piece of the bottom.  A piece
+    whose displacement is kept but that the disk no longer touches, beside one that
+    it touches without a displacement of its own, is the same contact gone over the
+    join between them (a smooth join: the contact point moves on, the contact never
+    opens): the displacement goes with it, to be projected into the new tangent
+    plane by the step's update.  Otherwise the piece's contact has opened and
+    :func:`_bottom_forces` drops it.  At a cusp a disk touches both arcs at once, so
+    each keeps its own.
+    """
+    pieces = xi.shape[0]
+    for a in range(pieces):
+        if (xi[a, 0] == 0.0 and xi[a, 1] == 0.0) or _touches(x, z, r, box, a):
+            continue
+        for b in ((a + 1) % pieces, (a - 1 + pieces) % pieces):
+            if xi[b, 0] == 0.0 and xi[b, 1] == 0.0 and _touches(x, z, r, box, b):
+                xi[b, 0] = xi[a, 0]
+                xi[b, 1] = xi[a, 1]
+                xi[a, 0] = 0.0
+                xi[a, 1] = 0.0
+                break
+
+
+@jit
 def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt, update):
     """The bottom's part of :func:`frictional_forces` (the disks of the bottom list)."""
     pos, vel, mass, radius = grains.pos, grains.vel, grains.mass, grains.radius
@@ -202,6 +235,10 @@ def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt,
         r = radius[i]
         if pos[i, 1] - r - box.bottom_top > lists.skin:
             continue
+        if pieces > 1:
+            carry_across_joins(
+                pos[i, 0], pos[i, 1], r, box, bottom_xi[i * pieces : (i + 1) * pieces]
+            )
         vx = vel[i, 0]
         vz = vel[i, 1]
         for a in range(pieces):

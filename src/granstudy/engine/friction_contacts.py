@@ -118,4 +118,5 @@ def _record(out, c, bodies, geometry, force, mu, xi):
     fn[c] = fn_c
     ft[c] = ft_c
     xs[c] = nx * xi[1] - nz * xi[0]
-    sliding[c] = abs(ft_c) >= (1.0 - SLIDING_FRACTION) * mu * fn_c
+    # a frictionless contact (mu = 0, e.g. a frictionless bottom) is not counted as sliding
+    sliding[c] = mu > 0.0 and abs(ft_c) >= (1.0 - SLIDING_FRACTION) * mu * fn_c
