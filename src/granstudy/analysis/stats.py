@@ -97,6 +97,7 @@ from ..metadata import annotate
 from . import distributions as dist
 from . import significance as sig
 from .errors import AnalysisError
+from .friction import is_frictional
 from .params import AnalysisParams
 from .prediction import predict_fz
 from .regions import force_sets, index_values, particle_regions
@@ -118,6 +119,10 @@ STATS_INPUTS = (
     "contact_realization",
     "arc_sense",
     "seed",
+    # frictional packings only (granstudy.analysis.friction)
+    "fn",
+    "ft",
+    "sliding",
 )
 #: The version of stats.nc's layout: a param of the analyse rule, so that statistics made
 #: with an older layout are remade (2: the per-realization sums, the sliced rescaling).
@@ -388,6 +393,8 @@ def _force_stats(
     rng: np.random.Generator,
 ) -> None:
     fx_all, fz_all = q["fx"].values, q["fz"].values
+    # frictional: phi of the line of centres, which the force no longer lies on
+    normal = (q["fn"].values, q["ft"].values) if is_frictional(q) else None
     g, nb, nphi = len(sets), f_edges.size - 1, phi_edges.size - 1
     arr = {
         name: np.full(shape, np.nan)
@@ -417,7 +424,8 @@ def _force_stats(
         # the forces of this set only: computing them for every contact would hold three
         # more float64 copies of the whole contact list
         real = creal[mask]
-        phi, mag, vert = contact_forces(fx_all[mask], fz_all[mask])
+        parts = () if normal is None else (normal[0][mask], normal[1][mask])
+        phi, mag, vert = contact_forces(fx_all[mask], fz_all[mask], *parts)
         count[i] = mag.size
         f, arr["mean_force"][i] = dist.rescaled(mag)
         fz, arr["mean_force_z"][i] = dist.rescaled(vert)

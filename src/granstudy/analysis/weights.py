@@ -10,20 +10,31 @@ Definitions (gravity g = 1 along -z, forces in m0 g):
 - **Weight** of particle j: W_j = m_j g + sum over the particles i above j
   (z_i > z_j) of the downward vertical component of the force of i on j.
   Intralayer contacts are included.  Contacts between two centres at exactly the
-  same height are horizontal and count for neither particle.
+  same height are horizontal and count for neither particle.  ``fx``, ``fz`` are
+  the total force, so with friction W includes the vertical components of the
+  tangential forces; the component is signed (a force from above that points up
+  subtracts), so that W_j stays the vertical load that j's supports carry.
 - **n_c** of particle j: the number of particles above j (z_i > z_j) that touch
   it.  For a bottom-layer particle, contacts with other bottom-layer particles
   (intralayer contacts) are not counted.  Every listed contact has overlap > 0,
-  so every such particle presses on j.
+  so every such particle presses on j.  Frictional packings
+  (:func:`~granstudy.analysis.friction.is_frictional`): only the particles above
+  whose total force on j points downward (-F_z of i on j > 0) press on j and count;
+  one whose tangential force turns the total force on j horizontal or upward does
+  not (its vertical component still enters W).  A frictionless force from above
+  always points down, so the rule changes nothing there.
 - **Bottom class** of a bottom-layer particle (codes in :data:`BOTTOM_CLASSES`):
   ``flat`` on a flat bottom; on an arcs bottom ``convex`` or ``concave`` by the
   sense of the arc its bottom contact lies on, ``cusp`` if it touches two arcs.
   Particles outside the bottom layer get :data:`NOT_BOTTOM` (-1).
 - **Contact angle** phi in [0, pi]: the direction of the line from the lower to
   the upper centre, from the +x axis.  A frictionless Hertz force acts along the
-  line of centres, so phi is taken from the force vector.  For a bottom contact
-  the lower "centre" is the contact point (phi is the direction of the normal).
-  A contact between centres at exactly the same height gets 0 or pi.
+  line of centres, so phi is taken from the force vector.  With friction the force
+  leaves the line of centres: phi is the direction of the normal n, recovered from
+  ``fx``, ``fz``, ``fn``, ``ft`` (:func:`~granstudy.analysis.friction.normal_direction`).
+  For a bottom contact the lower "centre" is the contact point (phi is the
+  direction of the normal).  A contact between centres at exactly the same height
+  gets 0 or pi.
 - **Contact class** (codes in :data:`CONTACT_CLASSES`): ``interior`` (two
   particles neither of which is in the bottom layer), ``intralayer`` (both in the
   bottom layer), ``layer_to_layer`` (exactly one in the bottom layer),
@@ -42,6 +53,7 @@ import xarray as xr
 from ..metadata import annotate
 from ..params import G
 from .errors import AnalysisError
+from .friction import is_frictional, normal_direction
 
 #: Names of the bottom classes; a particle's ``bottom_class`` indexes this tuple.  (The
 #: codes are not the arcs' senses of :mod:`granstudy.geometry`, +1 convex and -1 concave.)
@@ -160,6 +172,8 @@ def particle_quantities(ds: xr.Dataset) -> xr.Dataset:
 
     weight = mass * G + np.bincount(receiver, down, minlength=n)
     counted = ~(in_layer[receiver] & in_layer[giver])
+    if is_frictional(ds):  # only a force that points down presses (frictionless: every one)
+        counted &= down > 0
     n_c = np.bincount(receiver[counted], minlength=n).astype(np.int32)
 
     out = ds.assign(
@@ -172,17 +186,28 @@ def particle_quantities(ds: xr.Dataset) -> xr.Dataset:
     return out
 
 
-def contact_forces(fx: np.ndarray, fz: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def contact_forces(
+    fx: np.ndarray,
+    fz: np.ndarray,
+    fn: np.ndarray | None = None,
+    ft: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The angle phi in [0, pi] (rad), |F| and |F_z| (m0 g) of contact forces (fx, fz).
 
+    phi is the direction of the force (frictionless), or, given the normal and
+    tangential components ``fn``, ``ft`` (frictional), of the line of centres.
     Element by element, so a subset of the contacts gives the same values as the
     whole list: the statistics compute them per contact set, not for every contact.
     """
     fx = np.asarray(fx, dtype=np.float64)
     fz = np.asarray(fz, dtype=np.float64)
     force_z = np.abs(fz)
-    # flip F where it points down so that it runs from the lower to the upper centre
-    angle = np.arctan2(force_z, np.where(fz < 0, -fx, fx))
+    if fn is None or ft is None:
+        nx, nz = fx, fz  # a frictionless force lies on the line of centres
+    else:
+        nx, nz = normal_direction(fx, fz, fn, ft)
+    # flip n where it points down so that it runs from the lower to the upper centre
+    angle = np.arctan2(np.abs(nz), np.where(nz < 0, -nx, nx))
     return angle, np.hypot(fx, fz), force_z
 
 
@@ -215,7 +240,8 @@ def contact_quantities(ds: xr.Dataset) -> xr.Dataset:
         ``contact_class`` int8 (an index into :data:`CONTACT_CLASSES`).
     """
     _require(ds, ("a", "b", "fx", "fz"), "the contact quantities")
-    angle, force, force_z = contact_forces(ds["fx"].values, ds["fz"].values)
+    normal = (ds["fn"].values, ds["ft"].values) if is_frictional(ds) else (None, None)
+    angle, force, force_z = contact_forces(ds["fx"].values, ds["fz"].values, *normal)
     out = ds.assign(
         angle=("contact", angle),
         force=("contact", force),
