@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from factories import real_packing
 from friction_factories import (
     frictionless,
     hand_frictional,
@@ -18,9 +19,15 @@ from friction_factories import (
 from granstudy.analysis import (
     AnalysisParams,
     annotate_packing,
+    compute_stats,
+    merge_packings,
 )
 from granstudy.analysis.errors import AnalysisError
 from granstudy.analysis.friction import contact_numbers, is_frictional, mobilisation
+from granstudy.analysis.friction_stats import FRICTION_VARIABLES
+from granstudy.analysis.stats import STATS_INPUTS
+from granstudy.dataset import DatasetError, open_merged, write_netcdf
+from granstudy.metadata import VARIABLES
 from granstudy.params import G
 
 #: Ranges of the hand-built arrangements (about 2.5 d high): 4 bins, so that a
@@ -134,6 +141,42 @@ def test_mobilisation_uses_the_bottom_coefficient_on_bottom_contacts():
     assert np.isnan(m[:2]).all() and np.isfinite(m[2:]).all()
 
 
+@pytest.fixture(scope="module")
+def chain_stats():
+    return compute_stats(chain(), HAND)
+
+
+def test_region_stats_of_the_chain(chain_stats):
+    st = chain_stats
+    layer, bulk = st.sel(region="bottom_layer"), st.sel(region="bulk")
+    assert int(layer["region_count"]) == 2 and int(bulk["region_count"]) == 2
+    assert float(layer["coordination_number"]) == 2.0
+    assert float(layer["rattler_fraction"]) == 0.0 and float(bulk["rattler_fraction"]) == 1.0
+    assert np.isnan(float(bulk["coordination_number"]))  # all rattlers
+    # contacts of a region: either end in it (the bottom contacts belong to their disk)
+    assert int(layer["region_contact_count"]) == 4 and int(bulk["region_contact_count"]) == 2
+    assert float(layer["sliding_fraction"]) == 0.25 and float(bulk["sliding_fraction"]) == 0.5
+    assert float(layer["mean_mobilisation"]) == pytest.approx((0.25 + 1 + 0.1 + 0.3) / 4)
+    # bins of width 1/4 on [0, 1]: density = count / (4 contacts x 1/4); 1 in the last bin
+    np.testing.assert_allclose(layer["p_mobilisation"].values, [1, 2, 0, 1])
+    np.testing.assert_allclose(bulk["p_mobilisation"].values, [0, 2, 0, 2])
+    # f_n = fn / <fn> = (2, 2, 1, 1) / 1.5 on bins of width 1
+    assert float(layer["mean_fn"]) == 1.5
+    np.testing.assert_allclose(layer["p_fn"].values, [0.5, 0.5, 0, 0])
+    f_abs = np.hypot([2.0, 2.0, 1.0, 1.0], [0.2, 0.8, 0.05, 0.15])
+    assert float(layer["mean_f_abs"]) == pytest.approx(f_abs.mean())
+    counts = np.histogram(f_abs / f_abs.mean(), bins=[0, 1, 2, 3, 4])[0]
+    np.testing.assert_allclose(layer["p_f_abs"].values, counts / 4)
+    # one realization: the per-realization counts are the totals, the errors undefined
+    assert list(layer["rattler_count_realization"].values) == [0]
+    assert list(bulk["rattler_count_realization"].values) == [2]
+    assert list(layer["contact_number_sum_realization"].values) == [4]
+    assert list(layer["sliding_count_realization"].values) == [1]
+    assert np.isnan(float(layer["sliding_fraction_error"]))
+    assert st.attrs["rattler_min_contacts"] == 2
+    assert st.attrs["friction_mu"] == 0.5 and st.attrs["friction_bottom_mu"] == 0.4
+
+
 def test_a_partly_frictional_contact_list_is_refused():
     ds = chain().drop_vars("sliding")
     with pytest.raises(AnalysisError, match="lacks sliding"):
@@ -150,6 +193,16 @@ def test_a_partly_frictional_contact_list_is_refused():
 @pytest.fixture(scope="module")
 def packings():
     return [real_frictional(seed) for seed in range(3)]
+
+
+@pytest.fixture(scope="module")
+def merged(packings):
+    return merge_packings(packings)
+
+
+@pytest.fixture(scope="module")
+def stats(merged):
+    return compute_stats(merged, SMALL)
 
 
 def test_real_frictional_weights_balance_the_support_from_below(packings):
@@ -192,3 +245,56 @@ def test_real_frictional_n_c_and_phi(packings):
     phi = np.arctan2(np.abs(dz), np.where(flip, -dx, dx))
     np.testing.assert_allclose(q["angle"].values[pair], phi[pair], atol=1e-9)
     np.testing.assert_allclose(q["angle"].values[~pair], np.pi / 2, atol=1e-9)  # flat bottom
+
+
+def test_the_merge_carries_the_frictional_contacts(packings, merged, tmp_path):
+    for v in ("fn", "ft", "sliding"):
+        np.testing.assert_array_equal(
+            merged[v].values, np.concatenate([p[v].values for p in packings])
+        )
+        assert merged[v].attrs["units"] == VARIABLES[v][0]
+    assert merged.attrs["friction_mu"] == 0.5 and merged.attrs["friction_bottom_mu"] == 0.3
+    assert merged.attrs["torque_lever_arm"] == "radius"
+    path = tmp_path / "contacts.nc"
+    write_netcdf(merged, path, compress=True)
+    back = open_merged(path, STATS_INPUTS)
+    assert {"fn", "ft", "sliding"} <= set(back.variables)
+    assert back.attrs["friction_bottom_mu"] == 0.3
+    frictionless_one = real_packing(0)
+    frictionless_one.attrs["scenario_config"] = packings[0].attrs["scenario_config"]
+    with pytest.raises(DatasetError, match="frictionless packing among the frictional"):
+        merge_packings([packings[0], frictionless_one])
+
+
+def test_real_frictional_stats_are_finite_and_in_range(merged, stats):
+    st = stats
+    for name in FRICTION_VARIABLES:
+        assert name in st.variables, name
+    for name in st.variables:
+        assert st[name].attrs["units"] == VARIABLES[name][0], name
+        assert st[name].attrs["long_name"], name
+    for region in ("bulk", "bottom_layer"):
+        one = st.sel(region=region)
+        for name in FRICTION_VARIABLES:
+            if name in ("coordination_number_error",) and float(one["rattler_fraction"]) == 1:
+                continue
+            assert np.isfinite(one[name].values).all(), (region, name)
+        assert 0 <= float(one["sliding_fraction"]) <= 1
+        assert 0 <= float(one["rattler_fraction"]) < 0.5
+        assert 2 <= float(one["coordination_number"]) <= 6
+        assert 0 <= float(one["mean_mobilisation"]) <= 1 + 1e-9
+        width = 1.0 / SMALL.bins
+        assert float(one["p_mobilisation"].sum()) * width == pytest.approx(1.0)
+        assert 0.9 < float(one["p_fn"].sum()) * SMALL.w_max / SMALL.bins <= 1 + 1e-12
+        assert float(one["coordination_number_error"]) > 0  # three packings: an error
+    m = mobilisation(merged)
+    assert np.nanmax(m) <= 1 + 1e-9 and np.isfinite(m).all()
+    sliding = merged["sliding"].values.astype(bool)
+    np.testing.assert_allclose(m[sliding], 1.0, atol=1e-9)  # sliding: at the limit
+    assert (st["phi"].values >= 0).all() and np.isfinite(st["p_phi"].values).all()
+
+
+def test_a_frictionless_stats_has_no_frictional_variables():
+    st = compute_stats(merge_packings([real_packing(s) for s in range(2)]), SMALL)
+    assert not set(FRICTION_VARIABLES) & set(st.variables)
+    assert "friction_mu" not in st.attrs

@@ -157,6 +157,64 @@ VARIABLES: dict[str, tuple[str, str]] = {
         "deformation epsilon of the grains: overlap / d of a radius-0.5 disk resting under "
         "its own weight on a flat bottom of the grains' own material",
     ),
+    # analysis: frictional packings only (granstudy.analysis.friction_stats)
+    "mobilisation": ("1", "centre of the bin of the mobilisation |ft| / (mu fn)"),
+    "mobilisation_bounds": ("1", "range of the bin of the mobilisation"),
+    "f_n": ("1", "centre of the bin of the rescaled normal force f_n = fn / <fn>"),
+    "f_n_bounds": ("1", "range of the bin of the rescaled normal force"),
+    "rattler_count": ("1", "rattlers among the particles of the region, all realizations"),
+    "rattler_fraction": (
+        "1",
+        "fraction of the region's particles that are rattlers (fewer than "
+        "rattler_min_contacts contacts with non-rattlers and the bottom, recursively)",
+    ),
+    "rattler_fraction_error": ("1", "bootstrap standard error of rattler_fraction"),
+    "coordination_number": (
+        "1",
+        "mean coordination number z of the region's non-rattlers (contacts with "
+        "non-rattlers and the bottom)",
+    ),
+    "coordination_number_error": ("1", "bootstrap standard error of coordination_number"),
+    "region_contact_count": (
+        "1",
+        "contacts with at least one particle in the region, all realizations",
+    ),
+    "sliding_count": ("1", "contacts of the region at the Coulomb limit, all realizations"),
+    "sliding_fraction": ("1", "fraction of the region's contacts at the Coulomb limit"),
+    "sliding_fraction_error": ("1", "bootstrap standard error of sliding_fraction"),
+    "mobilisation_count": (
+        "1",
+        "contacts of the region with a Coulomb coefficient mu > 0, all realizations",
+    ),
+    "mean_mobilisation": ("1", "mean mobilisation <|ft| / (mu fn)> of the region's contacts"),
+    "mean_mobilisation_error": ("1", "bootstrap standard error of mean_mobilisation"),
+    "p_mobilisation": (
+        "1",
+        "probability density of the mobilisation |ft| / (mu fn) of the region's contacts",
+    ),
+    "p_mobilisation_error": ("1", "bootstrap standard error of p_mobilisation"),
+    "mean_fn": ("m0 g", "mean normal force <fn> of the region's contacts"),
+    "mean_f_abs": ("m0 g", "mean contact force magnitude <|F|> of the region's contacts"),
+    "p_fn": (
+        "1",
+        "probability density P(f_n) of f_n = fn / <fn> over the region's contacts",
+    ),
+    "p_fn_error": ("1", "bootstrap standard error of P(f_n)"),
+    "p_f_abs": (
+        "1",
+        "probability density P(|f|) of |f| = |F| / <|F|> (total force) over the region's contacts",
+    ),
+    "p_f_abs_error": ("1", "bootstrap standard error of P(|f|)"),
+    "rattler_count_realization": ("1", "rattlers among the region's particles in the realization"),
+    "contact_number_sum_realization": (
+        "1",
+        "sum of the coordination numbers of the region's non-rattlers in the realization",
+    ),
+    "region_contact_count_realization": ("1", "contacts of the region in the realization"),
+    "sliding_count_realization": (
+        "1",
+        "contacts of the region at the Coulomb limit in the realization",
+    ),
     # analysis: cross-scenario comparison (granstudy.analysis.tables)
     "scenario": ("1", "scenario name"),
     "quantity": ("1", "compared quantity"),

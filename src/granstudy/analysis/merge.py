@@ -8,7 +8,10 @@ and ``b`` become *global* indices into the merged ``particle`` dimension
 (``b = -1`` stays the bottom); the arcs profile is copied from the packing with
 the smallest seed (every packing of a scenario has the same profile); the global
 attributes are the packings' shared ones (:data:`granstudy.dataset.SHARED_ATTRS`,
-those present), ``n_realizations`` and a ``title``.
+those present), ``n_realizations`` and a ``title``.  Frictional packings
+(:func:`granstudy.analysis.friction.is_frictional`) add ``fn``, ``ft`` and ``sliding``
+per contact (:data:`FRICTION_COLUMNS`) and the attributes :data:`FRICTION_ATTRS`; a
+frictionless merge is as it was.
 
 Every input must pass :func:`granstudy.dataset.contract_problems` (which asks
 for the ``arc`` variable, the arcs profile and a ``scenario_config``) and describe
@@ -49,9 +52,23 @@ from ..dataset import (  # noqa: F401
     open_packing,
 )
 from ..metadata import annotate
+from .errors import AnalysisError
+from .friction import is_frictional
 
 #: Per-contact float variables carried over.
 CONTACT_FLOATS = ("fx", "fz", "overlap")
+#: Frictional packings: the per-contact variables carried over too, and their dtypes
+#: (the analysis reads no others: ``tangential_displacement`` and the particles' ``angle``
+#: stay in the packing files).
+FRICTION_COLUMNS = {"fn": np.float64, "ft": np.float64, "sliding": np.int8}
+#: Frictional packings: the attributes carried over beside SHARED_ATTRS (those present).
+FRICTION_ATTRS = (
+    "friction_mu",
+    "friction_bottom_mu",
+    "tangential_stiffness_ratio",
+    "tangential_damping_ratio",
+    "torque_lever_arm",
+)
 
 
 @dataclass(frozen=True)
@@ -66,6 +83,7 @@ class _Piece:
     n_contacts: int
     attrs: dict
     arcs: xr.Dataset | None
+    frictional: bool
 
 
 def _identity(config: str, name: str) -> str:
@@ -91,12 +109,26 @@ def _piece(ds: xr.Dataset, name: str, checked: bool) -> _Piece:
         identity=_identity(ds.attrs["scenario_config"], name),
         n_particles=ds.sizes["particle"],
         n_contacts=ds.sizes["contact"],
-        attrs={k: ds.attrs[k] for k in SHARED_ATTRS if k in ds.attrs},
+        attrs={k: ds.attrs[k] for k in SHARED_ATTRS + FRICTION_ATTRS if k in ds.attrs},
         arcs=None if arcs is None else arcs.load().copy(deep=True),
+        frictional=_frictional(ds, name),
     )
 
 
+def _frictional(ds: xr.Dataset, name: str) -> bool:
+    try:
+        return is_frictional(ds)
+    except AnalysisError as err:
+        raise DatasetError(f"{name}: {err}") from None
+
+
 def _same_scenario(first: _Piece, p: _Piece) -> None:
+    if p.frictional != first.frictional:
+        kinds = {True: "frictional", False: "frictionless"}
+        raise DatasetError(
+            f"{p.name}: a {kinds[p.frictional]} packing among the {kinds[first.frictional]} "
+            f"ones of {first.name}; merge only packings of one scenario"
+        )
     if p.identity != first.identity:
         raise DatasetError(
             f"{p.name}: a foreign packing: its scenario_config differs from that of "
@@ -165,10 +197,13 @@ class _Merger:
             # room for n_packings times the first one, with slack for the contact count
             # varying between packings (see _Column for why over-allocating is free)
             sizes = {"particle": piece.n_particles, "contact": piece.n_contacts}
+            dtypes = _COLUMN_DTYPES | (FRICTION_COLUMNS if piece.frictional else {})
             self.columns = {
                 v: _Column(dtype, int(1.2 * self.n_packings * sizes[str(ds[v].dims[0])]))
-                for v, dtype in _COLUMN_DTYPES.items()
+                for v, dtype in dtypes.items()
             }
+        elif piece.frictional != self.pieces[0].frictional:
+            _same_scenario(self.pieces[0], piece)
         for v, column in self.columns.items():
             column.append(ds[v].values)
         self.pieces.append(piece)
@@ -213,7 +248,8 @@ class _Merger:
         r_index = np.arange(len(pieces), dtype=np.int32)
         data = {v: ("particle", columns[v]) for v in PARTICLE_VARS}
         data["realization"] = ("particle", np.repeat(r_index, n_part))
-        for v in ("a", "b") + CONTACT_FLOATS + ("arc",):
+        friction = tuple(FRICTION_COLUMNS) if first.frictional else ()
+        for v in ("a", "b") + CONTACT_FLOATS + ("arc",) + friction:
             data[v] = ("contact", columns[v])
         data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
         data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))

@@ -97,7 +97,8 @@ from ..metadata import annotate
 from . import distributions as dist
 from . import significance as sig
 from .errors import AnalysisError
-from .friction import is_frictional
+from .friction import RATTLER_CONTACTS, coefficients, is_frictional
+from .friction_stats import friction_stats
 from .params import AnalysisParams
 from .prediction import predict_fz
 from .regions import force_sets, index_values, particle_regions
@@ -548,6 +549,9 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
     regions = particle_regions(q, params)
     sets = force_sets(q, params)
     ds = quantity_stats(q, regions, sets, (n_real, preal, creal), _seeds(merged, n_real), params)
+    frictional = is_frictional(merged)
+    if frictional:  # a frictionless stats.nc is as it was
+        ds = ds.merge(friction_stats(q, regions, (n_real, preal, creal), params), join="exact")
     # the grains' deformation, from the packings, so that figure 6 reads a number
     ds["deformation"] = ((), float(merged.attrs.get("deformation", math.nan)))
     src = merged.attrs
@@ -571,6 +575,11 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
         "packings_granstudy_version": str(src.get("granstudy_version", "")),
         "scenario_config": str(src.get("scenario_config", "")),
     }
+    if frictional:
+        mu, mu_bottom = coefficients(merged)
+        ds.attrs["friction_mu"] = mu
+        ds.attrs["friction_bottom_mu"] = mu_bottom
+        ds.attrs["rattler_min_contacts"] = RATTLER_CONTACTS
     return annotate(ds)
 
 
