@@ -7,11 +7,15 @@ stay as they were is tests/test_analysis_frictionless_unchanged.py.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+import granstudy.config as gconfig
 from factories import real_packing
 from friction_factories import (
+    SMALL_FRICTIONAL,
     frictionless,
     hand_frictional,
     real_frictional,
@@ -19,16 +23,20 @@ from friction_factories import (
 from granstudy.analysis import (
     AnalysisParams,
     annotate_packing,
+    comparison_table,
     compute_stats,
     merge_packings,
+    protocol_comparison,
 )
 from granstudy.analysis.errors import AnalysisError
 from granstudy.analysis.friction import contact_numbers, is_frictional, mobilisation
 from granstudy.analysis.friction_stats import FRICTION_VARIABLES
+from granstudy.analysis.shifts import FRICTION_QUANTITIES, Layout
 from granstudy.analysis.stats import STATS_INPUTS
+from granstudy.analysis.summary import FRICTION_TESTED, summary_table, sweep_summary
 from granstudy.dataset import DatasetError, open_merged, write_netcdf
 from granstudy.metadata import VARIABLES
-from granstudy.params import G
+from granstudy.params import Friction, G
 
 #: Ranges of the hand-built arrangements (about 2.5 d high): 4 bins, so that a
 #: histogram is a few counts.
@@ -294,7 +302,88 @@ def test_real_frictional_stats_are_finite_and_in_range(merged, stats):
     assert (st["phi"].values >= 0).all() and np.isfinite(st["p_phi"].values).all()
 
 
+def test_the_per_realization_counts_give_the_values(stats):
+    """What the summaries resample: z and the sliding fraction, exactly, from the counts."""
+    layout = Layout.of([stats], [str(r) for r in stats["region"].values], ["bulk"])
+    assert layout.friction
+    values = layout.unpack(layout.statistic(layout.pack(stats).sum(axis=0)[None])[0])
+    for q in FRICTION_QUANTITIES:
+        np.testing.assert_allclose(values[q], stats[q].values, rtol=1e-12)
+    region_count = stats["nc_count_realization"].sum("n_c")
+    held = region_count - stats["rattler_count_realization"]
+    z = stats["contact_number_sum_realization"].sum("realization") / held.sum("realization")
+    np.testing.assert_allclose(z.values, stats["coordination_number"].values, rtol=1e-12)
+
+
 def test_a_frictionless_stats_has_no_frictional_variables():
     st = compute_stats(merge_packings([real_packing(s) for s in range(2)]), SMALL)
     assert not set(FRICTION_VARIABLES) & set(st.variables)
     assert "friction_mu" not in st.attrs
+
+
+# --------------------------------------------------------------------------- summaries
+
+MU_SWEEP = gconfig.sweeps(
+    {
+        "defaults": {"n_particles": 100, "width": 8.0},
+        "scenarios": {"flat": {"realizations": 3}},
+        "sweeps": {
+            "mu": {
+                "base": "flat",
+                "seeds": {"first": 0, "count": 3},
+                "axes": {"friction.mu": [0, 0.3, 0.5]},
+            }
+        },
+    }
+)["mu"]
+
+
+@pytest.fixture(scope="module")
+def mu_summary(stats):
+    at_03 = dataclasses.replace(SMALL_FRICTIONAL, name="f03", friction=Friction(mu=0.3))
+    points = MU_SWEEP.points()
+    by_point = {
+        points[0].name: compute_stats(merge_packings([real_packing(s) for s in range(3)]), SMALL),
+        points[1].name: compute_stats(
+            merge_packings([real_frictional(s, at_03) for s in range(3, 6)]), SMALL
+        ),
+        points[2].name: stats,
+    }
+    return sweep_summary(MU_SWEEP, by_point, SMALL), by_point
+
+
+def test_a_sweep_over_mu_shows_z_and_the_sliding_fraction(mu_summary):
+    summary, by_point = mu_summary
+    points = MU_SWEEP.points()
+    assert summary.attrs["friction_reference_point"] == points[1].name
+    z = summary["coordination_number"].sel(region="bulk").values
+    assert np.isnan(z[0]) and np.isfinite(z[1:]).all()  # mu = 0 has no z
+    np.testing.assert_allclose(z[2], float(by_point[points[2].name]["coordination_number"][0]))
+    for q in FRICTION_TESTED:
+        shift = summary[f"{q}_shift"].sel(region="bulk").values
+        p = summary[f"{q}_p_value"].sel(region="bulk").values
+        assert np.isnan(shift[0]) and shift[1] == 0.0  # from the first frictional point
+        np.testing.assert_allclose(
+            shift[2],
+            summary[q].sel(region="bulk").values[2] - summary[q].sel(region="bulk").values[1],
+        )
+        assert np.isnan(p[:2]).all() and 0 < p[2] <= 1
+        assert summary[f"{q}_p_adjusted"].attrs["long_name"]
+    # the other quantities keep the first point as their reference
+    assert np.isfinite(summary["mean_nc_p_value"].sel(region="bulk").values[1:]).all()
+    for name in summary.variables:
+        assert summary[name].attrs["units"] and summary[name].attrs["long_name"], name
+    text = summary_table(summary, MU_SWEEP)
+    assert "| z | sliding |" in text and points[1].name in text
+
+
+def test_the_protocol_comparison_of_frictional_scenarios_shows_z(mu_summary):
+    _, by_point = mu_summary
+    names = list(by_point)[1:]
+    table = protocol_comparison({n: by_point[n] for n in names}, names[0], SMALL)
+    quantities = list(table["quantity"].values)
+    assert "z (bulk)" in quantities and "sliding fraction (bottom_layer)" in quantities
+    z = table["comparison_value"].sel(quantity="z (bulk)").values
+    np.testing.assert_allclose(z, [float(by_point[n]["coordination_number"][0]) for n in names])
+    assert np.isfinite(table["comparison_p_value"].sel(quantity="z (bulk)").values[1])
+    assert "z (bulk)" in comparison_table(table)

@@ -18,6 +18,17 @@ p_w_low     (region,)          P(w -> 0): density of w on [0, w0)
 f2, f3      (force_set,)       <f^2>, <f^3>
 ==========  =================  ==============================================
 
+and, where a layout is frictional (some of its Datasets have the frictional
+per-realization counts of :mod:`granstudy.analysis.friction_stats`), after those:
+
+====================  =========  ===========================================
+coordination_number   (region,)  mean z of the non-rattlers
+sliding_fraction      (region,)  fraction of the region's contacts sliding
+====================  =========  ===========================================
+
+(NaN for a frictionless Dataset in a frictional layout).  A frictionless layout
+has exactly the features and quantities it always had.
+
 :func:`compare` tests every quantity of one scenario against a reference with one
 set of permutations (:func:`granstudy.analysis.significance.permutation_test`,
 paired by seed where the two share seeds); :func:`influence` is the jackknife
@@ -47,6 +58,15 @@ NEEDED = (
 #: Quantities per region, then per contact set, in the order of the statistic.
 REGION_QUANTITIES = ("rho_nc", "mean_nc", "w2_sliced", "w2", "p_w_low")
 SET_QUANTITIES = ("f2", "f3")
+#: Frictional layouts: the quantities per region after those.
+FRICTION_QUANTITIES = ("coordination_number", "sliding_fraction")
+#: The per-realization counts (region, realization) of a frictional stats.nc they need.
+FRICTION_NEEDED = (
+    "rattler_count_realization",
+    "contact_number_sum_realization",
+    "region_contact_count_realization",
+    "sliding_count_realization",
+)
 #: Powers of the per-realization sums used (index into the ``power`` dimension).
 N_POWERS = 4
 
@@ -69,6 +89,8 @@ class Layout:
         Rescaling slices (the ``weight_slice`` dimension, padded).
     w0 : float
         Threshold of P(w -> 0).
+    friction : bool
+        Some Dataset has the frictional counts: the layout has :data:`FRICTION_QUANTITIES`.
     """
 
     regions: tuple[str, ...]
@@ -76,6 +98,7 @@ class Layout:
     n_c: int
     slices: int
     w0: float
+    friction: bool = False
 
     @classmethod
     def of(cls, stats: Sequence[xr.Dataset], regions: Sequence[str], sets: Sequence[str]) -> Layout:
@@ -96,12 +119,29 @@ class Layout:
             max(ds.sizes["n_c"] for ds in stats),
             max(ds.sizes["weight_slice"] for ds in stats),
             w0.pop(),
+            any(is_frictional_stats(ds) for ds in stats),
         )
 
     @property
     def _widths(self) -> tuple[int, int, int, int]:
         g, s = len(self.regions), len(self.sets)
         return g * self.n_c, g * self.slices * N_POWERS, g, s * N_POWERS
+
+    def _friction_features(self, ds: xr.Dataset, nc: np.ndarray) -> np.ndarray:
+        """(R, 4 G): per region the non-rattlers, their sum of z, the contacts, the sliding."""
+        r, g = ds.sizes["realization"], len(self.regions)
+        out = np.zeros((r, 4, g))
+        if not is_frictional_stats(ds):
+            return out.reshape(r, -1)  # zeros: every frictional quantity NaN
+        have = [str(v) for v in ds["region"].values]
+        for i, region in enumerate(self.regions):
+            if region not in have:
+                continue
+            one = ds.sel(region=region)
+            out[:, 0, i] = nc[:, i].sum(axis=-1) - one["rattler_count_realization"].values
+            for j, name in enumerate(FRICTION_NEEDED[1:], start=1):
+                out[:, j, i] = one[name].values
+        return out.reshape(r, -1)
 
     def pack(self, ds: xr.Dataset) -> np.ndarray:
         """float64 (R, F): the per-realization features of one statistics Dataset."""
@@ -126,18 +166,19 @@ class Layout:
             if name in have_sets:
                 f = ds["force_sums_realization"].sel(force_set=name)
                 force[:, i] = f.transpose("realization", "power").values[:, :N_POWERS]
-        return np.concatenate(
-            [nc.reshape(r, -1), sums.reshape(r, -1), low, force.reshape(r, -1)], axis=1
-        )
+        parts = [nc.reshape(r, -1), sums.reshape(r, -1), low, force.reshape(r, -1)]
+        if self.friction:
+            parts.append(self._friction_features(ds, nc))
+        return np.concatenate(parts, axis=1)
 
     def statistic(self, x: np.ndarray) -> np.ndarray:
         """(M, F) summed features -> (M, Q) every quantity (see :meth:`unpack`)."""
         m, g, s = x.shape[0], len(self.regions), len(self.sets)
-        a, b, c, _ = np.cumsum(self._widths)
+        a, b, c, d = np.cumsum(self._widths)
         nc = x[:, :a].reshape(m, g, self.n_c)
         sums = x[:, a:b].reshape(m, g, self.slices, N_POWERS)
         low = x[:, b:c]
-        force = x[:, c:].reshape(m, s, N_POWERS)
+        force = x[:, c:d].reshape(m, s, N_POWERS)
         count = nc.sum(axis=-1)
         p_low = np.full(low.shape, np.nan)
         np.divide(low, count * self.w0, out=p_low, where=count > 0)
@@ -152,6 +193,9 @@ class Layout:
             f2,
             f3,
         ]
+        if self.friction:
+            held, z_sum, contacts, sliding = x[:, d:].reshape(m, 4, g).transpose(1, 0, 2)
+            parts += [_ratio(z_sum, held), _ratio(sliding, contacts)]
         return np.concatenate(parts, axis=1)
 
     def unpack(self, values: np.ndarray) -> dict[str, np.ndarray]:
@@ -164,7 +208,35 @@ class Layout:
             out[name], at = values[..., at : at + g], at + g
         for name in SET_QUANTITIES:
             out[name], at = values[..., at : at + len(self.sets)], at + len(self.sets)
+        if self.friction:
+            for name in FRICTION_QUANTITIES:
+                out[name], at = values[..., at : at + g], at + g
         return out
+
+
+def is_frictional_stats(ds: xr.Dataset) -> bool:
+    """Whether a statistics Dataset has the frictional per-realization counts.
+
+    Raises
+    ------
+    AnalysisError
+        If it has frictional statistics without them (an older granstudy made it).
+    """
+    if "coordination_number" not in ds.variables:
+        return False
+    missing = [v for v in FRICTION_NEEDED if v not in ds.variables]
+    if missing:
+        raise AnalysisError(
+            f"frictional statistics of {ds.attrs.get('scenario', '?')!r} lack "
+            f"{', '.join(missing)}: made by an older granstudy; rerun the analyse rule"
+        )
+    return True
+
+
+def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    out = np.full(np.shape(num), np.nan)
+    np.divide(num, den, out=out, where=den > 0)
+    return out
 
 
 def compare(
@@ -217,4 +289,14 @@ def influence(
     return layout.unpack(largest), layout.unpack(seeds)
 
 
-__all__ = ["NEEDED", "REGION_QUANTITIES", "SET_QUANTITIES", "Layout", "compare", "influence"]
+__all__ = [
+    "FRICTION_NEEDED",
+    "FRICTION_QUANTITIES",
+    "NEEDED",
+    "REGION_QUANTITIES",
+    "SET_QUANTITIES",
+    "Layout",
+    "compare",
+    "influence",
+    "is_frictional_stats",
+]

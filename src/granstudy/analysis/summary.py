@@ -28,7 +28,22 @@ f2, f2_error                    (force_set)          <f^2>
 {q}_influence, _influence_seed  as q                 largest jackknife move / error; whose seed
 ==============================  ===================  =============================================
 
-for q in rho_nc, mean_nc, w2_sliced, p_w_low, f2 (:data:`TESTED`).  The regions and
+for q in rho_nc, mean_nc, w2_sliced, p_w_low, f2 (:data:`TESTED`).  Where some point is
+frictional (its ``stats.nc`` has the frictional statistics of
+:mod:`granstudy.analysis.friction_stats`), the summary adds, per region,
+
+==============================  ===================  =============================================
+coordination_number, _error     (region)             mean coordination number z (no rattlers)
+rattler_fraction, _error        (region)             fraction of the particles that are rattlers
+region_contact_count            (region)             contacts of the region
+sliding_count                   (region)             of them at the Coulomb limit
+sliding_fraction, _error        (region)             their fraction; error NaN at a count 0 or all
+==============================  ===================  =============================================
+
+and tests coordination_number and sliding_fraction (:data:`FRICTION_TESTED`) like the
+others, but from the first frictional point (attribute ``friction_reference_point``):
+a frictionless point (mu = 0) has no such values, so they are NaN there.  A summary
+of frictionless points only is as it always was.  The regions and
 n_c are the union over the points; a region a point lacks, or has no particle in,
 is NaN everywhere; a class beyond a non-empty region's largest n_c has rho_nc = 0
 with a NaN error (a bootstrap of a zero count cannot resolve it) and a nonzero
@@ -90,6 +105,22 @@ TESTED = {
     "p_w_low": ("P(w -> 0)", ("region",)),
     "f2": ("<f^2>", ("force_set",)),
 }
+#: Frictional summaries: the plain variables added, dimensions after the axes.
+FRICTION_VAR_DIMS = {
+    "coordination_number": ("region",),
+    "coordination_number_error": ("region",),
+    "rattler_fraction": ("region",),
+    "rattler_fraction_error": ("region",),
+    "region_contact_count": ("region",),
+    "sliding_count": ("region",),
+    "sliding_fraction": ("region",),
+    "sliding_fraction_error": ("region",),
+}
+#: Frictional summaries: the tested quantities added (shifts from the first frictional point).
+FRICTION_TESTED = {
+    "coordination_number": ("z", ("region",)),
+    "sliding_fraction": ("sliding fraction", ("region",)),
+}
 #: Suffix of each test variable -> long name (q: the quantity's label).
 TEST_VARIABLES = {
     "shift": "{q} minus the first point's",
@@ -99,7 +130,7 @@ TEST_VARIABLES = {
     "influence": "largest move of {q} by leaving out one packing, in units of its error",
     "influence_seed": "seed of the packing whose removal moves {q} most (-1: none)",
 }
-for _name, (_label, _) in TESTED.items():
+for _name, (_label, _) in (TESTED | FRICTION_TESTED).items():
     for _suffix, _long in TEST_VARIABLES.items():
         register(f"{_name}_{_suffix}", "1", _long.format(q=_label))
 #: Variables read from each point's stats.nc.
@@ -180,6 +211,19 @@ def _fill_point(out: dict[str, np.ndarray], at: tuple, ds: xr.Dataset, layout) -
         out["force_packings"][at + (i,)] = int((n > 0).sum())
 
 
+def _fill_friction(out: dict[str, np.ndarray], at: tuple, ds: xr.Dataset, layout) -> None:
+    """The frictional values of one frictional point (regions in ``layout``'s order)."""
+    for region in ds["region"].values:
+        one = ds.sel(region=region)
+        if int(one["region_count"]) == 0:
+            continue
+        cells = at + (layout.regions.index(str(region)),)
+        for name in FRICTION_VAR_DIMS:
+            out[name][cells] = float(one[name])
+        if _no_spread(int(one["sliding_count"]), int(one["region_contact_count"])):
+            out["sliding_fraction_error"][cells] = np.nan
+
+
 def _fallback_deff(deff: np.ndarray) -> np.ndarray:
     """Per region: the largest known design effect of its classes, else 1."""
     known = np.where(np.isfinite(deff), deff, -np.inf).max(axis=-1)
@@ -204,18 +248,39 @@ def _intervals(out: dict[str, np.ndarray], w0: float) -> None:
     out["p_w_low_lower"], out["p_w_low_upper"] = lower / w0, upper / w0
 
 
-def _family_size(out: dict[str, np.ndarray], places: list[tuple]) -> int:
-    """The tests of the summary: every quantity defined at a point and at the first point
-    (a class of n_c only where one of the two has a particle of it)."""
-    ref = places[0]
+def _family_size(out: dict[str, np.ndarray], places: list[tuple], refs: dict[str, int]) -> int:
+    """The tests of the summary: every quantity defined at a point and at its reference
+    point (a class of n_c only where one of the two has a particle of it)."""
     m = 0
-    for at in places[1:]:
-        for q in TESTED:
+    for q, r in refs.items():
+        ref = places[r]
+        for at in places[r + 1 :]:
             defined = np.isfinite(out[q][at]) & np.isfinite(out[q][ref])
             if q == "rho_nc":
                 defined &= (out["nc_count"][at] + out["nc_count"][ref]) > 0
             m += int(defined.sum())
     return m
+
+
+def _references(stats: list[xr.Dataset], frictional: bool) -> dict[str, int]:
+    """The point each tested quantity's shifts are from: the first, or for the frictional
+    quantities the first frictional point."""
+    refs = dict.fromkeys(TESTED, 0)
+    if frictional:
+        first = next(i for i, ds in enumerate(stats) if shifts.is_frictional_stats(ds))
+        refs |= dict.fromkeys(FRICTION_TESTED, first)
+    return refs
+
+
+def _influences(out: dict[str, np.ndarray], at: tuple, ds: xr.Dataset, layout, tested) -> None:
+    """The jackknife of one point: each value's largest move in units of its error."""
+    largest, seed = shifts.influence(layout, ds)
+    for q in tested:
+        err = out[f"{q}_error"][at]
+        ratio = np.full(err.shape, np.nan)
+        np.divide(largest[q], err, out=ratio, where=np.isfinite(err) & (err > 0))
+        out[f"{q}_influence"][at] = np.where(np.isfinite(out[q][at]), ratio, np.nan)
+        out[f"{q}_influence_seed"][at] = np.where(np.isfinite(ratio), seed[q], -1)
 
 
 def _tests(
@@ -224,41 +289,42 @@ def _tests(
     stats: list[xr.Dataset],
     layout: shifts.Layout,
     params: AnalysisParams,
+    refs: dict[str, int],
 ) -> int:
-    """Shifts from the first point, permutation p-values, Holm over the family, jackknife.
+    """Shifts from each quantity's reference point (:func:`_references`), permutation
+    p-values, Holm over the family, jackknife.
 
     Returns the resamples of each test (:func:`granstudy.analysis.significance.resamples_for`).
     """
-    for q in TESTED:
+    for q in refs:
         for suffix in ("shift", "p_value", "influence"):
             out[f"{q}_{suffix}"] = np.full(out[q].shape, np.nan)
         out[f"{q}_influence_seed"] = np.full(out[q].shape, -1.0)
-    ref = stats[0]
     n_perm = sig.resamples_for(
-        _family_size(out, places), params.significance_level, params.permutations
+        _family_size(out, places, refs), params.significance_level, params.permutations
     )
     for i, (at, ds) in enumerate(zip(places, stats)):
-        largest, seed = shifts.influence(layout, ds)
-        for q in TESTED:
-            err = out[f"{q}_error"][at]
-            ratio = np.full(err.shape, np.nan)
-            np.divide(largest[q], err, out=ratio, where=np.isfinite(err) & (err > 0))
-            out[f"{q}_influence"][at] = np.where(np.isfinite(out[q][at]), ratio, np.nan)
-            out[f"{q}_influence_seed"][at] = np.where(np.isfinite(ratio), seed[q], -1)
-        if i == 0:
-            for q in TESTED:
-                out[f"{q}_shift"][at] = np.where(np.isfinite(out[q][at]), 0.0, np.nan)
-            continue
-        rng = np.random.default_rng(np.random.SeedSequence(params.bootstrap_seed, spawn_key=(i,)))
-        shift, p, _ = shifts.compare(layout, ds, ref, n_perm, rng)
-        for q in TESTED:
-            defined = np.isfinite(out[q][at]) & np.isfinite(out[q][places[0]])
-            out[f"{q}_shift"][at] = np.where(defined, shift[q], np.nan)
-            out[f"{q}_p_value"][at] = np.where(defined, p[q], np.nan)
-    family = np.concatenate([out[f"{q}_p_value"].ravel() for q in TESTED])
+        _influences(out, at, ds, layout, refs)
+        for r in sorted(set(refs.values())):
+            mine = [q for q, ref in refs.items() if ref == r]
+            if i == r:
+                for q in mine:
+                    out[f"{q}_shift"][at] = np.where(np.isfinite(out[q][at]), 0.0, np.nan)
+            if i <= r:
+                continue
+            key = (i,) if r == 0 else (i, r)  # the first point's tests: the seeds they had
+            rng = np.random.default_rng(
+                np.random.SeedSequence(params.bootstrap_seed, spawn_key=key)
+            )
+            shift, p, _ = shifts.compare(layout, ds, stats[r], n_perm, rng)
+            for q in mine:
+                defined = np.isfinite(out[q][at]) & np.isfinite(out[q][places[r]])
+                out[f"{q}_shift"][at] = np.where(defined, shift[q], np.nan)
+                out[f"{q}_p_value"][at] = np.where(defined, p[q], np.nan)
+    family = np.concatenate([out[f"{q}_p_value"].ravel() for q in refs])
     adjusted = sig.holm(family)
     start = 0
-    for q in TESTED:
+    for q in refs:
         size = out[f"{q}_p_value"].size
         out[f"{q}_p_adjusted"] = adjusted[start : start + size].reshape(out[q].shape)
         out[f"{q}_sigma"] = sig.sigma_equivalent(out[f"{q}_p_adjusted"])
@@ -290,7 +356,8 @@ def sweep_summary(
     dims, coords = _dims(sweep)
     shape = [len(coords[d][1]) for d in dims]
     sizes = {"region": len(regions), "n_c": layout.n_c, "force_set": len(sets)}
-    out = {n: np.full(shape + [sizes[d] for d in e], np.nan) for n, e in VAR_DIMS.items()}
+    var_dims = VAR_DIMS | (FRICTION_VAR_DIMS if layout.friction else {})
+    out = {n: np.full(shape + [sizes[d] for d in e], np.nan) for n, e in var_dims.items()}
     names = np.empty(shape, dtype=object)
     places: list[tuple] = []
     for point, ds in zip(points, stats):
@@ -298,10 +365,13 @@ def sweep_summary(
         names[at] = point.name
         places.append(at)
         _fill_point(out, at, ds, layout)
+        if layout.friction and shifts.is_frictional_stats(ds):
+            _fill_friction(out, at, ds, layout)
     _intervals(out, layout.w0)
-    n_perm = _tests(out, places, stats, layout, params)
-    var_dims = dict(VAR_DIMS)
-    for q, (_, extra) in TESTED.items():
+    refs = _references(stats, layout.friction)
+    n_perm = _tests(out, places, stats, layout, params, refs)
+    tested = TESTED | (FRICTION_TESTED if layout.friction else {})
+    for q, (_, extra) in tested.items():
         var_dims |= {f"{q}_{s}": extra for s in TEST_VARIABLES}
     data = {name: (dims + list(var_dims[name]), values) for name, values in out.items()}
     data["point"] = (dims, names.astype(str))
@@ -339,11 +409,13 @@ def sweep_summary(
         "permutations": int(n_perm),
         "correction": "holm",
         "significance_level": float(params.significance_level),
-        "tests_in_family": int(sum(np.isfinite(out[f"{q}_p_value"]).sum() for q in TESTED)),
+        "tests_in_family": int(sum(np.isfinite(out[f"{q}_p_value"]).sum() for q in refs)),
         "low_weight": float(layout.w0),
         "weight_slice": float(_weight_slice(stats[0])),
         "granstudy_version": version(),
     }
+    if layout.friction:
+        ds.attrs["friction_reference_point"] = points[refs["coordination_number"]].name
     return ds
 
 
@@ -373,4 +445,4 @@ def _axis_units(path: str) -> str:
     return _UNITS.get(path, "1")
 
 
-__all__ = ["TESTED", "summary_table", "sweep_summary"]
+__all__ = ["FRICTION_TESTED", "TESTED", "summary_table", "sweep_summary"]

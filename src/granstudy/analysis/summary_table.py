@@ -24,7 +24,21 @@ SHOWN_REGIONS = ("bottom_layer", "bottom_convex", "bottom_concave", "bottom_cusp
 #: Counts below this are shown as their 68 % interval rather than value ± error.
 SMALL_COUNT = 10
 #: Labels of the tested quantities in the tables.
-LABELS = {"mean_nc": "mean n_c", "w2_sliced": "<w^2>", "p_w_low": "P(w→0)", "f2": "<f^2>"}
+LABELS = {
+    "mean_nc": "mean n_c",
+    "w2_sliced": "<w^2>",
+    "p_w_low": "P(w→0)",
+    "f2": "<f^2>",
+    "coordination_number": "z",
+    "sliding_fraction": "sliding",
+}
+#: Frictional summaries: the tested quantities each region's table adds.
+FRICTION_COLUMNS = ("coordination_number", "sliding_fraction")
+
+
+def _frictional(summary: xr.Dataset) -> bool:
+    """Whether a summary has frictional points (docs/quantities.md#friction)."""
+    return "coordination_number" in summary.variables
 
 
 def _interval(value: float, lower: float, upper: float) -> str:
@@ -108,11 +122,14 @@ def _influence_notes(rows: list[tuple[str, xr.Dataset, list[str]]]) -> list[str]
 def _region_table(flat: xr.Dataset, region: str, sweep: Sweep, n_cs: list[int]) -> list[str]:
     one = flat.sel(region=region)
     level = float(flat.attrs["significance_level"])
+    friction = list(FRICTION_COLUMNS) if _frictional(flat) else []
     header = (
         [a.path for a in sweep.axes]
         + ["packings", "particles"]
         + [f"rho_{k}" for k in n_cs]
-        + ["mean n_c", "<w^2>", "P(w→0)", "significant shifts (corrected)"]
+        + ["mean n_c", "<w^2>", "P(w→0)"]
+        + [LABELS[q] for q in friction]
+        + ["significant shifts (corrected)"]
     )
     rows, flagged = [], []
     for i in range(one.sizes["point_index"]):
@@ -125,10 +142,11 @@ def _region_table(flat: xr.Dataset, region: str, sweep: Sweep, n_cs: list[int]) 
             rho.append(_cell(pk, "rho_nc", float(pk["nc_count"]), float(pk["nc_packings"])))
             flagged.append((where, pk, ["rho_nc"]))
         others = ["mean_nc", "w2_sliced", "p_w_low"]
-        flagged.append((where, p, others))
+        flagged.append((where, p, others + friction))
         cells = [_cell(p, "mean_nc"), _cell(p, "w2_sliced")]
         cells.append(_cell(p, "p_w_low", float(p["low_weight_count"])))
-        shift = "reference" if i == 0 else _row_shifts(p, n_cs, level, _floor(flat))
+        cells += [_cell(p, q) for q in friction]
+        shift = "reference" if i == 0 else _row_shifts(p, n_cs, level, _floor(flat), bool(friction))
         rows.append(
             axes + [_int(p["region_packings"].values), _int(p["region_count"].values)] + rho
         )
@@ -167,6 +185,16 @@ def _legend(summary: xr.Dataset) -> list[str]:
     unc = summary["error_uncertainty"].values
     fewest = int(np.nanmin(r)) if np.isfinite(r).any() else 0
     worst = float(np.nanmax(unc)) if np.isfinite(unc).any() else float("nan")
+    friction = []
+    if _frictional(summary):
+        friction = [
+            "Friction: z is the mean coordination number of the region's non-rattlers "
+            "(contacts with non-rattlers and the bottom; a rattler has fewer than 2, "
+            "recursively), `sliding` the fraction of the region's contacts at the Coulomb "
+            f"limit; their shifts are from `{a['friction_reference_point']}`, the first "
+            "frictional point (docs/quantities.md#friction).",
+            "",
+        ]
     return [
         f"Errors: bootstrap over packings; with {fewest} packings an error is itself "
         f"uncertain by about ±{100 * worst:.0f} % (1/sqrt(2(R − 1))). "
@@ -187,7 +215,7 @@ def _legend(summary: xr.Dataset) -> list[str]:
         f"in the bulk (the bottom regions are one layer); P(w→0) is the density of w on "
         f"[0, {a['low_weight']:g}).",
         "",
-    ]
+    ] + friction
 
 
 def summary_table(summary: xr.Dataset, sweep: Sweep) -> str:
@@ -217,10 +245,13 @@ def summary_table(summary: xr.Dataset, sweep: Sweep) -> str:
     return "\n".join(lines)
 
 
-def _row_shifts(p: xr.Dataset, n_cs: list[int], level: float, floor: float) -> str:
+def _row_shifts(
+    p: xr.Dataset, n_cs: list[int], level: float, floor: float, friction: bool = False
+) -> str:
     """The significant shifts of one point and region (no reference row)."""
     entries = [(f"rho_{k}", _tested(p.sel(n_c=k), "rho_nc")) for k in n_cs]
-    entries += [(LABELS[q], _tested(p, q)) for q in ("mean_nc", "w2_sliced", "p_w_low")]
+    quantities = ("mean_nc", "w2_sliced", "p_w_low") + (FRICTION_COLUMNS if friction else ())
+    entries += [(LABELS[q], _tested(p, q)) for q in quantities]
     return _shifts(entries, level, floor)
 
 
@@ -257,7 +288,7 @@ def study_table(summaries: dict[str, xr.Dataset]) -> str:
             cells = [
                 _where(one, i, axes)
                 + ": "
-                + _row_shifts(one.isel(point_index=i), n_cs, level, floor)
+                + _row_shifts(one.isel(point_index=i), n_cs, level, floor, _frictional(summary))
                 for i in range(1, one.sizes["point_index"])
             ]
             packings = one["n_realizations"].values
@@ -270,13 +301,19 @@ def study_table(summaries: dict[str, xr.Dataset]) -> str:
                     "; ".join(cells) or "–",
                 ]
             )
+    friction = ""
+    if any(_frictional(summary) for summary in summaries.values()):
+        friction = (
+            " Frictional sweeps add z and the sliding fraction, from their first "
+            "frictional point (docs/quantities.md#friction)."
+        )
     lines = [
         "# What the statistics depend on: the significant shifts of every sweep",
         "",
         "Per sweep and region, each point against the sweep's first point: the shifts of "
         "rho_nc, mean n_c, <w^2> and P(w→0) that stay significant after the Holm "
         "correction over that sweep's summary (permutation tests over packings, "
-        "docs/quantities.md#significance); `packings`: the fewest of any point.",
+        "docs/quantities.md#significance); `packings`: the fewest of any point." + friction,
         "",
         markdown_table(header, rows, ["l", "l", "r", "l", "l"]),
     ]

@@ -28,6 +28,8 @@ from .params import AnalysisParams
 ROUNDING = 1e-9
 #: Regions whose rho_nc the protocol comparison shows.
 COMPARED_REGIONS = ("bulk", "bottom_layer")
+#: Frictional scenarios: the quantities the protocol comparison adds, by their labels.
+FRICTION_LABELS = {"coordination_number": "z", "sliding_fraction": "sliding fraction"}
 
 
 def format_value(value: float, error: float) -> str:
@@ -106,8 +108,14 @@ def rho_nc_table(stats_by_scenario: Mapping[str, xr.Dataset]) -> str:
     return markdown_table(header, rows, ["l", "l", "r", "r"] + ["r"] * len(n_cs))
 
 
-def _compared(ds: xr.Dataset, n_cs: list[int]) -> dict[str, tuple[float, float]]:
-    """Quantity label -> (value, error) for one scenario (NaN where it has no such entry)."""
+def _compared(
+    ds: xr.Dataset, n_cs: list[int], friction: bool = False
+) -> dict[str, tuple[float, float]]:
+    """Quantity label -> (value, error) for one scenario (NaN where it has no such entry).
+
+    ``friction``: some scenario of the table is frictional; then z and the sliding
+    fraction of the compared regions follow the others (NaN for a frictionless one).
+    """
     nan = (math.nan, math.nan)
     regions = list(ds["region"].values)
     found: dict[str, tuple[float, float]] = {}
@@ -137,6 +145,17 @@ def _compared(ds: xr.Dataset, n_cs: list[int]) -> dict[str, tuple[float, float]]
             if "bulk" in sets
             else nan
         )
+    if friction:
+        for name, label in FRICTION_LABELS.items():
+            for region in COMPARED_REGIONS:
+                found[f"{label} ({region})"] = (
+                    (
+                        float(ds[name].sel(region=region)),
+                        float(ds[f"{name}_error"].sel(region=region)),
+                    )
+                    if region in regions and name in ds.variables
+                    else nan
+                )
     return found
 
 
@@ -177,6 +196,13 @@ def _pick(values: dict[str, np.ndarray], layout: shifts.Layout, quantity: str) -
         if region not in layout.regions or k >= layout.n_c:
             return np.nan
         return float(values["rho_nc"][layout.regions.index(region), k])
+    friction = {v: k for k, v in FRICTION_LABELS.items()}
+    if label in friction:
+        return (
+            float(values[friction[label]][layout.regions.index(region)])
+            if layout.friction and region in layout.regions
+            else np.nan
+        )
     if label.startswith("<w^2>"):
         return (
             float(values["w2"][layout.regions.index(region)])
@@ -215,7 +241,8 @@ def protocol_comparison(
         ``comparison_paired`` (packings paired with the reference's).  The quantities
         are rho_nc for the bulk and the bottom layer (every n_c that some scenario
         has), <w^2> (bulk, bottom layer; w rescaled over the region), <f^2> and <f^3>
-        (bulk).
+        (bulk); where some scenario is frictional, also z and the sliding fraction
+        (bulk, bottom layer; docs/quantities.md#friction).
     """
     _check(stats_by_scenario)
     params = AnalysisParams() if params is None else params
@@ -230,7 +257,8 @@ def protocol_comparison(
             if region in ds["region"].values:
                 rho = ds["rho_nc"].sel(region=region)
                 n_cs |= {int(k) for k, v in zip(ds["n_c"].values, rho.values) if v > 0}
-    table = {name: _compared(ds, sorted(n_cs)) for name, ds in stats_by_scenario.items()}
+    friction = any(shifts.is_frictional_stats(ds) for ds in stats_by_scenario.values())
+    table = {name: _compared(ds, sorted(n_cs), friction) for name, ds in stats_by_scenario.items()}
     quantities = list(table[reference])
     value = np.array([[table[n][q][0] for q in quantities] for n in names])
     error = np.array([[table[n][q][1] for q in quantities] for n in names])
