@@ -4,6 +4,8 @@ Modules, one concept each:
 
 - :mod:`.merge`          all realizations of a scenario in one Dataset (``contacts.nc``)
 - :mod:`.weights`        weights W, n_c, bottom layer and classes; contact angles and classes
+- :mod:`.friction`       frictional contacts: rattlers and z, mobilisation, the normal direction
+- :mod:`.friction_stats` the per-region statistics of frictional packings in ``stats.nc``
 - :mod:`.distributions`  histograms, moments and fractions with bootstrap errors
 - :mod:`.prediction`     the prediction of P(f_z) from P(f) for uniform, independent angles
 - :mod:`.params`         :class:`AnalysisParams`, the configuration's ``analysis`` section

@@ -70,6 +70,13 @@ force_sums_realization     (force_set, realization, power) sum of |F|^p per real
 deformation                ()                              epsilon of the grains (NaN: unknown)
 =========================  ==============================  ==================================
 
+Frictional inputs (:func:`granstudy.analysis.friction.is_frictional`) add the per-region
+variables of :mod:`granstudy.analysis.friction_stats` (z without rattlers, the rattler
+and sliding fractions, P(mobilisation), P(f_n), P(|f|) and their per-realization
+counts) and the attributes ``friction_mu``, ``friction_bottom_mu``,
+``rattler_min_contacts``; their phi (P(phi), the scatter) is the direction of the line
+of centres.  A frictionless input gives exactly the layout above.
+
 Sliced rescaling (``*_sliced``, ``p_w_low``): a region given by a height range (bulk,
 near_bottom) is cut into slices of ``weight_slice`` from its lower bound, and w is
 W over the mean of the particle's slice; a bottom region (one layer) is one slice.
