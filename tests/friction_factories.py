@@ -1,7 +1,7 @@
 """Frictional packing Datasets for the analysis tests, before the frictional writer lands.
 
 - :func:`frictional_dataset`: the Dataset of a frictional :class:`granstudy.packing.Packing`
-  as the frictional packing file will hold it (docs/data.md, /work/notes/friction_spec.md):
+  as the frictional packing file will hold it (issue #18's agreed names, docs/data.md):
   the frictionless writer's Dataset (:func:`granstudy.dataset.packing_to_dataset`) plus,
   per contact, ``fn``, ``ft``, ``tangential_displacement``, ``sliding`` (int8), per
   particle ``angle``, and the friction attributes.

@@ -10,8 +10,8 @@ holds these outputs as the analysis made them before frictional quantities exist
 Regenerate the goldens only from a commit whose frictionless outputs are the reference
 (never from a tree under test)::
 
-    git archive 5a9ccdd src | tar -x -C /tmp/base
-    PYTHONPATH=/tmp/base/src:tests python tests/frictionless_golden.py
+    BASE=$(mktemp -d) && git archive 5a9ccdd src | tar -x -C "$BASE"
+    PYTHONPATH="$BASE/src:tests" python tests/frictionless_golden.py
 """
 
 from __future__ import annotations
