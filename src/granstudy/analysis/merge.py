@@ -8,7 +8,11 @@ and ``b`` become *global* indices into the merged ``particle`` dimension
 (``b = -1`` stays the bottom); the arcs profile is copied from the packing with
 the smallest seed (every packing of a scenario has the same profile); the global
 attributes are the packings' shared ones (:data:`granstudy.dataset.SHARED_ATTRS`,
-those present), ``n_realizations`` and a ``title``.
+those present), ``n_realizations`` and a ``title``.  Frictional packings
+(:func:`granstudy.dataset.is_frictional`) add ``fn``, ``ft`` and ``sliding``
+per contact (:data:`FRICTION_COLUMNS`) and the friction attributes (in
+:data:`granstudy.dataset.SHARED_ATTRS`); a
+frictionless merge is as it was.
 
 Every input must pass :func:`granstudy.dataset.contract_problems` (which asks
 for the ``arc`` variable, the arcs profile and a ``scenario_config``) and describe
@@ -110,17 +114,17 @@ def _piece(ds: xr.Dataset, name: str, checked: bool) -> _Piece:
 
 
 def _same_scenario(first: _Piece, p: _Piece) -> None:
+    if p.frictional != first.frictional:
+        kinds = {True: "frictional", False: "frictionless"}
+        raise DatasetError(
+            f"{p.name}: a {kinds[p.frictional]} packing among the {kinds[first.frictional]} "
+            f"ones of {first.name}; merge only packings of one scenario"
+        )
     if p.identity != first.identity:
         raise DatasetError(
             f"{p.name}: a foreign packing: its scenario_config differs from that of "
             f"{first.name} (scenario {p.attrs.get('scenario')!r} vs "
             f"{first.attrs.get('scenario')!r}); merge only packings of one scenario"
-        )
-    if p.frictional != first.frictional:
-        kinds = ("frictionless", "frictional")
-        raise DatasetError(
-            f"{p.name}: a {kinds[p.frictional]} packing among the {kinds[first.frictional]} "
-            f"ones of {first.name}; merge only packings of one scenario"
         )
 
 
@@ -235,7 +239,8 @@ class _Merger:
         r_index = np.arange(len(pieces), dtype=np.int32)
         data = {v: ("particle", columns[v]) for v in PARTICLE_VARS}
         data["realization"] = ("particle", np.repeat(r_index, n_part))
-        for v in ("a", "b") + CONTACT_FLOATS + ("arc",):
+        friction = tuple(FRICTION_COLUMNS) if first.frictional else ()
+        for v in ("a", "b") + CONTACT_FLOATS + ("arc",) + friction:
             data[v] = ("contact", columns[v])
         data["contact_realization"] = ("contact", np.repeat(r_index, n_cont))
         data["seed"] = ("realization", np.array([p.seed for p in pieces], dtype=np.int64))

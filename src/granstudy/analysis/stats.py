@@ -70,6 +70,13 @@ force_sums_realization     (force_set, realization, power) sum of |F|^p per real
 deformation                ()                              epsilon of the grains (NaN: unknown)
 =========================  ==============================  ==================================
 
+Frictional inputs (:func:`granstudy.analysis.friction.is_frictional`) add the per-region
+variables of :mod:`granstudy.analysis.friction_stats` (z without rattlers, the rattler
+and sliding fractions, P(mobilisation), P(f_n), P(|f|) and their per-realization
+counts) and the attributes ``friction_mu``, ``friction_bottom_mu``,
+``rattler_min_contacts``; their phi (P(phi), the scatter) is the direction of the line
+of centres.  A frictionless input gives exactly the layout above.
+
 Sliced rescaling (``*_sliced``, ``p_w_low``): a region given by a height range (bulk,
 near_bottom) is cut into slices of ``weight_slice`` from its lower bound, and w is
 W over the mean of the particle's slice; a bottom region (one layer) is one slice.
@@ -97,6 +104,8 @@ from ..metadata import annotate
 from . import distributions as dist
 from . import significance as sig
 from .errors import AnalysisError
+from .friction import RATTLER_CONTACTS, coefficients, is_frictional
+from .friction_stats import friction_stats
 from .params import AnalysisParams
 from .prediction import predict_fz
 from .regions import force_sets, index_values, particle_regions
@@ -118,6 +127,10 @@ STATS_INPUTS = (
     "contact_realization",
     "arc_sense",
     "seed",
+    # frictional packings only (granstudy.analysis.friction)
+    "fn",
+    "ft",
+    "sliding",
 )
 #: The version of stats.nc's layout: a param of the analyse rule, so that statistics made
 #: with an older layout are remade (2: the per-realization sums, the sliced rescaling).
@@ -388,6 +401,8 @@ def _force_stats(
     rng: np.random.Generator,
 ) -> None:
     fx_all, fz_all = q["fx"].values, q["fz"].values
+    # frictional: phi of the line of centres, which the force no longer lies on
+    normal = (q["fn"].values, q["ft"].values) if is_frictional(q) else None
     g, nb, nphi = len(sets), f_edges.size - 1, phi_edges.size - 1
     arr = {
         name: np.full(shape, np.nan)
@@ -417,7 +432,8 @@ def _force_stats(
         # the forces of this set only: computing them for every contact would hold three
         # more float64 copies of the whole contact list
         real = creal[mask]
-        phi, mag, vert = contact_forces(fx_all[mask], fz_all[mask])
+        parts = () if normal is None else (normal[0][mask], normal[1][mask])
+        phi, mag, vert = contact_forces(fx_all[mask], fz_all[mask], *parts)
         count[i] = mag.size
         f, arr["mean_force"][i] = dist.rescaled(mag)
         fz, arr["mean_force_z"][i] = dist.rescaled(vert)
@@ -540,6 +556,9 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
     regions = particle_regions(q, params)
     sets = force_sets(q, params)
     ds = quantity_stats(q, regions, sets, (n_real, preal, creal), _seeds(merged, n_real), params)
+    frictional = is_frictional(merged)
+    if frictional:  # a frictionless stats.nc is as it was
+        ds = ds.merge(friction_stats(q, regions, (n_real, preal, creal), params), join="exact")
     # the grains' deformation, from the packings, so that figure 6 reads a number
     ds["deformation"] = ((), float(merged.attrs.get("deformation", math.nan)))
     src = merged.attrs
@@ -563,6 +582,11 @@ def compute_stats(merged: xr.Dataset, params: AnalysisParams | None = None) -> x
         "packings_granstudy_version": str(src.get("granstudy_version", "")),
         "scenario_config": str(src.get("scenario_config", "")),
     }
+    if frictional:
+        mu, mu_bottom = coefficients(merged)
+        ds.attrs["friction_mu"] = mu
+        ds.attrs["friction_bottom_mu"] = mu_bottom
+        ds.attrs["rattler_min_contacts"] = RATTLER_CONTACTS
     return annotate(ds)
 
 
