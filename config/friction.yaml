@@ -33,7 +33,7 @@ scenarios:
     friction: {mu: 0.5}
   polyfriction_flat_long:
     # 280 time units of damped dynamics before the quench, 15 times the default
-    realizations: 100
+    realizations: 40
     friction: {mu: 0.5}
     protocol: {settle_min_time: 280.0, settle_max_time: 300.0}
   polyfriction_flat_fine:
