@@ -44,3 +44,9 @@ scenarios:
 
 protocol_comparisons:
   friction: [polyfriction_flat, polyfriction_flat_long, polyfriction_flat_fine]
+
+# Figure 7 (`snakemake sweeps` makes it): P(w), its decomposition and P(f) from the first
+# sweep at mu = 0 against `compared`; rho_nc, z and the sliding fraction of every sweep.
+friction_figure:
+  sweeps: [friction_poly, friction_weakflat, friction_weakcurved]
+  compared: 0.5

@@ -387,3 +387,20 @@ def test_the_protocol_comparison_of_frictional_scenarios_shows_z(mu_summary):
     np.testing.assert_allclose(z, [float(by_point[n]["coordination_number"][0]) for n in names])
     assert np.isfinite(table["comparison_p_value"].sel(quantity="z (bulk)").values[1])
     assert "z (bulk)" in comparison_table(table)
+
+
+def test_figure_seven_is_drawn_from_a_sweep_over_mu(mu_summary, tmp_path):
+    """Figure 7 from a real (small) sweep over mu: made, non-empty, byte-identical when redone."""
+    from granstudy.figures import fig7
+
+    summary, by_point = mu_summary
+    points = [by_point[p.name] for p in MU_SWEEP.points()]
+    files = []
+    for k in range(2):
+        pdf, png = tmp_path / f"fig7_{k}.pdf", tmp_path / f"fig7_{k}.png"
+        fig7.make(points, [summary], 0.5, pdf=str(pdf), png=str(png))
+        files.append((pdf.read_bytes(), png.read_bytes()))
+    assert all(len(b) > 10_000 for b in files[0])
+    assert files[0] == files[1]
+    with pytest.raises(ValueError, match="figure 7 needs"):
+        fig7.make([], [summary], 0.5, pdf=str(tmp_path / "x.pdf"), png=str(tmp_path / "x.png"))

@@ -148,8 +148,9 @@ def test_figures_never_import_the_solver():
 
 
 def test_no_figure_imports_another_figure():
-    """Figures share code through style, readers and network only, not another figure's."""
-    shared = {"style", "readers", "network"}
+    """Figures share code through style, readers, network and decomposition only, not
+    another figure's."""
+    shared = {"style", "readers", "network", "decomposition"}
     figures = {p.stem for p in FIGURE_DIR.glob("*.py")} - shared - {"__init__"}
     assert {"fig1", "fig5", "sweep"} <= figures
     for name in sorted(figures):

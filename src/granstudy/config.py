@@ -139,8 +139,37 @@ def validate(config: dict[str, Any]) -> None:
             raise ConfigError(
                 f"figures.{fig}: unknown scenario {name!r}; defined: {', '.join(sorted(names))}"
             )
+    _check_friction_figure(config)
     for name in config["scenarios"]:
         scenario(config, name)
+
+
+def _check_friction_figure(config: dict[str, Any]) -> None:
+    """``friction_figure``'s sweeps exist and have the one axis friction.mu with its value."""
+    figure = config.get("friction_figure")
+    if figure is None:
+        return
+    found = sweeps(config)
+    for name in figure["sweeps"]:
+        if name not in found:
+            raise ConfigError(
+                f"friction_figure.sweeps: unknown sweep {name!r}; defined: "
+                f"{', '.join(sorted(found)) or 'none'}"
+            )
+        paths = [axis.path for axis in found[name].axes]
+        if paths != ["friction.mu"]:
+            raise ConfigError(
+                f"friction_figure.sweeps: sweep {name!r} has the axes {', '.join(paths)}; "
+                "figure 7 needs the one axis friction.mu"
+            )
+    compared = float(figure.get("compared", 0.5))
+    values = [float(v) for v in found[figure["sweeps"][0]].axes[0].values]
+    if compared not in values or 0.0 not in values:
+        listed = ", ".join(f"{v:g}" for v in values)
+        raise ConfigError(
+            f"friction_figure.compared: {compared:g} and 0 must both be values of sweep "
+            f"{figure['sweeps'][0]!r}'s friction.mu, which has {listed}"
+        )
 
 
 def sweeps(config: dict[str, Any]) -> dict[str, sweeps_.Sweep]:

@@ -54,6 +54,14 @@ def figure_scenarios(config: Mapping[str, Any]) -> dict[str, list[str]]:
     return figures
 
 
+def friction_figure(config: Mapping[str, Any]) -> tuple[list[str], float] | None:
+    """Figure 7's sweeps and compared mu (``friction_figure``), or None when not configured."""
+    figure = config.get("friction_figure")
+    if not figure:
+        return None
+    return list(figure["sweeps"]), float(figure.get("compared", 0.5))
+
+
 def simulate_runtime(scenario: Scenario, n_seeds: int) -> int:
     """Minutes a simulate job of ``n_seeds`` packings of ``scenario`` may take (cluster limit).
 

@@ -21,6 +21,8 @@ gconfig.validate(config)
 gconfig.expand_sweeps(config)
 validate(config, "../schemas/config.schema.yaml", set_default=False)
 SWEEPS = gconfig.sweeps(config)
+#: Figure 7 (config friction_figure): (its sweeps, the compared mu), or None.
+FRICTION_FIGURE = gplan.friction_figure(config)
 
 
 def _python():
@@ -198,10 +200,24 @@ def get_sweep_summaries():
 
 
 def get_sweep_targets():
-    """What `snakemake sweeps` makes: the summary, table and figure of every sweep, and
-    the study's closing table of significant shifts (when there is a sweep)."""
-    return [
-        f"results/sweeps/{name}/{file}"
-        for name in SWEEPS
-        for file in ("summary.nc", "summary.md", "figure.pdf", "figure.png")
-    ] + (["results/sweeps/study.md"] if SWEEPS else [])
+    """What `snakemake sweeps` makes: the summary, table and figure of every sweep, the
+    study's closing table of significant shifts (when there is a sweep), and figure 7
+    when `friction_figure` is configured."""
+    return (
+        [
+            f"results/sweeps/{name}/{file}"
+            for name in SWEEPS
+            for file in ("summary.nc", "summary.md", "figure.pdf", "figure.png")
+        ]
+        + (["results/sweeps/study.md"] if SWEEPS else [])
+        + (figure_files(["fig7"]) if FRICTION_FIGURE else [])
+    )
+
+
+def get_friction_figure_inputs(wildcards):
+    """Figure 7's inputs: stats.nc of every point of its first sweep, every sweep's summary."""
+    names, _ = FRICTION_FIGURE
+    return {
+        "points": get_stats(p.name for p in SWEEPS[names[0]].points()),
+        "summaries": [f"results/sweeps/{name}/summary.nc" for name in names],
+    }

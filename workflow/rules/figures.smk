@@ -31,3 +31,26 @@ rule experiments:
     default_target: False
     input:
         get_experiment_targets(),
+
+
+if FRICTION_FIGURE:
+
+    rule fig7:
+        input:
+            unpack(get_friction_figure_inputs),
+        output:
+            pdf="results/figures/fig7.pdf",
+            png=report(
+                "results/figures/fig7.png",
+                caption="../report/fig7.rst",
+                category="Figures",
+            ),
+        log:
+            "results/logs/figures/fig7.log",
+        localrule: True
+        conda:
+            ENV
+        params:
+            compared=FRICTION_FIGURE[1],
+        script:
+            "../scripts/friction_figure.py"

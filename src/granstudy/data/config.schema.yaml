@@ -86,6 +86,28 @@ properties:
       maxLength: 48
     additionalProperties:
       $ref: "#/$defs/sweep"
+  friction_figure:
+    description: >
+      Figure 7 (made by `snakemake sweeps`): the frictional study's sweeps over
+      friction.mu, the first of which gives P(w) and P(f).
+    type: object
+    additionalProperties: false
+    required: [sweeps]
+    properties:
+      sweeps:
+        description: >
+          Sweeps of this config with the one axis friction.mu; the first is drawn in
+          panels (a)-(d), all in (e)-(h).
+        type: array
+        items:
+          type: string
+        minItems: 1
+        uniqueItems: true
+      compared:
+        description: The mu of panels (a)-(c), drawn against mu = 0; a value of the first sweep's axis.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
   workflow:
     type: object
     additionalProperties: false

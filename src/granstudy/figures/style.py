@@ -208,6 +208,11 @@ def rho_text(reg: xr.Dataset) -> str:
     return "\n".join(lines) if lines else "no particles"
 
 
+def sequential(n: int) -> list:
+    """``n`` colours of a sequential palette (viridis), for lines ordered by a parameter."""
+    return list(sns.color_palette("viridis", max(n, 1)))
+
+
 def nc_color(n_c: int):
     """The colour of the class n_c (:data:`NC_COLORS`)."""
     return NC_COLORS[min(int(n_c), len(NC_COLORS) - 1)]
