@@ -51,7 +51,9 @@ def _pw(ax: Axes, points: list[xr.Dataset], compared: float, region: str, title:
     """P(w) of ``region`` at mu = 0 and at ``compared``."""
     curves = []
     for ds, color in ((_at(points, 0.0), "k"), (_at(points, compared), style.COLORS["bulk"])):
-        reg = None if ds is None else readers.region(ds, region)
+        if ds is None:
+            continue
+        reg = readers.region(ds, region)
         if reg is None:
             continue
         curves.append(reg["p_w"].values)
