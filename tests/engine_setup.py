@@ -334,11 +334,9 @@ def frictional_forces_of(
         contact_law,
         kernel_friction(friction_law, contact_law),
         lists,
-        xi,
-        bottom_xi,
+        (xi, bottom_xi, None, np.zeros((n, 2))),
         out,
-        dt,
-        update,
+        (dt, update, True),
     )
     pairs = {(int(i), int(j)): xi[p] for p, (i, j) in enumerate(pair_idx) if xi[p].any()}
     bottom = {divmod(c, pieces): bottom_xi[c] for c in range(n * pieces) if bottom_xi[c].any()}

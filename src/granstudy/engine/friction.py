@@ -99,8 +99,8 @@ def contact_force(constants, geometry, motion, xi, c, dt, update):
 
 
 @jit
-def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, out, dt, update):
-    """Total force and torque on every disk (contacts, bottom, gravity), and the step's bounds.
+def frictional_forces(grains, spins, box, law, friction, lists, memory, out, step):
+    """Total force and torque on every disk (contacts, bottom, gravity, push), and the bounds.
 
     Parameters
     ----------
@@ -116,40 +116,45 @@ def frictional_forces(grains, spins, box, law, friction, lists, xi, bottom_xi, o
         :func:`.forces.undamped` of the law and :func:`undamped_friction`.
     lists : records.Lists
         The Verlet and bottom lists (unsorted: i < j).
-    xi : float64 (P, 2)
-        The listed pairs' tangential displacements (d), row p for pair p; updated in
-        place (grown, projected, cut at sliding, zeroed for pairs apart).
-    bottom_xi : float64 (N * B, 2)
-        The bottom contacts' displacements, row i B + a for disk i on piece a.
+    memory : tuple
+        (xi, bottom_xi, history, push): float64 (P, 2) the listed pairs' tangential
+        displacements (d), row p for pair p, and float64 (N * B, 2) the bottom
+        contacts', row i B + a for disk i on piece a, both updated in place (grown,
+        projected, cut at sliding, zeroed for contacts apart); the run's
+        records.History (not used here); float64 (N, 2) an external force on every
+        disk (m0 g), added to gravity.
     out : records.FrictionForces
-        Output: force (m0 g), stiffness bound (m0 g / d, see module doc), torque
-        (m0 g d).
-    dt : float
-        The step the displacements grow over (with ``update``).
-    update : bool
-        Grow and project the displacements (the step of a run), or only evaluate.
+        Output: force (m0 g), stiffness bound (m0 g / d, see module doc; zeros
+        without ``bounds``), torque (m0 g d).
+    step : (float, bool, bool)
+        (dt, update, bounds): the step the displacements grow over, whether they grow
+        and are projected (the step of a run) or the state is only evaluated, and
+        whether to compute the adaptive step's bounds (fixed-step runs, FIRE between
+        its step-cap renewals and the static residual leave them out).
 
     Returns
     -------
     max_overlap, qmax : float
-        As :func:`.forces.compute_forces` with bounds.
+        As :func:`.forces.compute_forces` (qmax 0 without ``bounds``).
     """
     mass = grains.mass
     force, stiff, torque = out.force, out.stiff, out.torque
     n = mass.shape[0]
+    xi, bottom_xi, _, push = memory
     for i in range(n):
-        force[i, 0] = 0.0
-        force[i, 1] = -mass[i] * box.g
+        force[i, 0] = push[i, 0]
+        force[i, 1] = -mass[i] * box.g + push[i, 1]
         torque[i] = 0.0
         stiff[i] = 0.0
-    max_ov, qmax = _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update)
-    ov, q = _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt, update)
+    max_ov, qmax = _pair_forces(grains, spins, box, law, friction, lists, xi, out, step)
+    ov, q = _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, step)
     return max(max_ov, ov), max(qmax, q)
 
 
 @jit
-def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
+def _pair_forces(grains, spins, box, law, friction, lists, xi, out, step):
     """The pairs' part of :func:`frictional_forces`."""
+    dt, update, bounds = step
     pos, vel, radius = grains.pos, grains.vel, grains.radius
     omega = spins.omega
     force, stiff, torque = out.force, out.stiff, out.torque
@@ -160,7 +165,7 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
         i, j, dx, dz, d, overlap = pair_geometry(p, pos, pair_idx, pair_par, box.width)
         dvx = vel[i, 0] - vel[j, 0]
         dvz = vel[i, 1] - vel[j, 1]
-        if dvx * dx + dvz * dz < 0.0:
+        if bounds and dvx * dx + dvz * dz < 0.0:
             qmax = max(qmax, (dvx * dvx + dvz * dvz) * pair_par[p, PAIR_Q])
         if not overlap > 0.0:
             xi[p, 0] = 0.0
@@ -176,9 +181,10 @@ def _pair_forces(grains, spins, box, law, friction, lists, xi, out, dt, update):
         force[j, 1] -= fz
         torque[i] -= radius[i] * ft
         torque[j] -= radius[j] * ft
-        bound = max(kl + 2.0 * st, ROTATION_BOUND * st)
-        stiff[i] += bound
-        stiff[j] += bound
+        if bounds:
+            bound = max(kl + 2.0 * st, ROTATION_BOUND * st)
+            stiff[i] += bound
+            stiff[j] += bound
         max_ov = max(max_ov, overlap)
     return max_ov, qmax
 
@@ -217,8 +223,9 @@ def carry_across_joins(x, z, r, box, xi):
 
 
 @jit
-def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt, update):
+def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, step):
     """The bottom's part of :func:`frictional_forces` (the disks of the bottom list)."""
+    dt, update, bounds = step
     pos, vel, mass, radius = grains.pos, grains.vel, grains.mass, grains.radius
     force, stiff, torque = out.force, out.stiff, out.torque
     constants = contact_constants(
@@ -250,7 +257,7 @@ def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt,
                 bottom_xi[c, 0] = 0.0
                 bottom_xi[c, 1] = 0.0
                 continue
-            if vx * nx + vz * nz < 0.0 and overlap > -lists.skin:
+            if bounds and vx * nx + vz * nz < 0.0 and overlap > -lists.skin:
                 qmax = max(qmax, (vx * vx + vz * vz) * (kk / mass[i]) ** 4)
             if not overlap > 0.0:
                 bottom_xi[c, 0] = 0.0
@@ -264,6 +271,7 @@ def _bottom_forces(grains, spins, box, law, friction, lists, bottom_xi, out, dt,
             force[i, 0] += fx
             force[i, 1] += fz
             torque[i] -= r * ft
-            stiff[i] += max(kl + 2.0 * st, ROTATION_BOUND * st)
+            if bounds:
+                stiff[i] += max(kl + 2.0 * st, ROTATION_BOUND * st)
             max_ov = max(max_ov, overlap)
     return max_ov, qmax

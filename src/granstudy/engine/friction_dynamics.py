@@ -86,28 +86,18 @@ def run_frictional_dynamics(
 
 
 @jit
-def evaluate(grains, spins, box, law, friction, lists, memory, out, dt, update):
-    """:func:`.friction.frictional_forces` plus the push; ``memory`` is (xi, bottom_xi, ., push)."""
-    xi, bottom_xi, _, push = memory
-    bounds = frictional_forces(
-        grains, spins, box, law, friction, lists, xi, bottom_xi, out, dt, update
-    )
-    for i in range(push.shape[0]):
-        out.force[i, 0] += push[i, 0]
-        out.force[i, 1] += push[i, 1]
-    return bounds
-
-
-@jit
 def static_residual(grains, spins, box, law, friction, lists, memory, scratch, inv_weight_sq):
     """max(max |F_i| / (m_i g), max |tau_i| / (m_i g d)) of the undamped forces of the state.
 
-    On copies of the displacements: evaluating the state leaves them as they are.
+    On copies of the displacements: evaluating the state leaves them as they are
+    (``memory`` as :func:`.friction.frictional_forces` takes it).
     """
     xi, bottom_xi, history, push = memory
     copies = (xi.copy(), bottom_xi.copy(), history, push)
     static = undamped_friction(friction)
-    evaluate(grains, spins, box, undamped(law), static, lists, copies, scratch, 0.0, False)
+    frictional_forces(
+        grains, spins, box, undamped(law), static, lists, copies, scratch, (0.0, False, False)
+    )
     return max(
         max_residual(scratch.force, inv_weight_sq), torque_residual(scratch.torque, inv_weight_sq)
     )
@@ -190,7 +180,10 @@ def _run(grains, spins, box, law, friction, lists, memory, step_rule, stop):
     inv_weight_sq = inv_mass * inv_mass / (box.g * box.g)
     half_skin_sq = (0.5 * lists.skin) ** 2
     rebuilds = 1
-    max_ov, qmax = evaluate(grains, spins, box, law, friction, lists, memory, out, 0.0, False)
+    adaptive = not step_rule.fixed_dt > 0.0  # only the adaptive step needs the bounds
+    max_ov, qmax = frictional_forces(
+        grains, spins, box, law, friction, lists, memory, out, (0.0, False, adaptive)
+    )
     dt = choose_dt(out.stiff, grains.mass, qmax, step_rule)
     t = 0.0
     step = 0
@@ -213,7 +206,9 @@ def _run(grains, spins, box, law, friction, lists, memory, step_rule, stop):
         if disp > half_skin_sq:
             lists, memory = _rebuild(grains, box, law, lists, memory)
             rebuilds += 1
-        max_ov, qmax = evaluate(grains, spins, box, law, friction, lists, memory, out, dt, True)
+        max_ov, qmax = frictional_forces(
+            grains, spins, box, law, friction, lists, memory, out, (dt, True, adaptive)
+        )
         ke, zlow, w2 = _second_half(grains, spins, out, inv_mass, inv_inertia, 0.5 * dt)
         status = _broken(ke, zlow, max_ov, stop)
         if status != RUNNING or t < stop.t_min:

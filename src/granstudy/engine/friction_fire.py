@@ -27,8 +27,8 @@ from .fire import (
     _step_cap,
 )
 from .forces import max_residual, undamped
-from .friction import undamped_friction
-from .friction_dynamics import _rebuild, evaluate, torque_residual
+from .friction import frictional_forces, undamped_friction
+from .friction_dynamics import _rebuild, torque_residual
 from .hertz import bottom_pieces
 from .neighbours import set_up_lists
 from .records import FireResult, FrictionForces
@@ -85,7 +85,9 @@ def _relax(grains, spins, box, laws, lists, memory, rule, stop):
     inv_inertia = 1.0 / spins.inertia
     inv_weight_sq = inv_mass * inv_mass / (box.g * box.g)
     half_skin_sq = (0.5 * lists.skin) ** 2
-    max_ov, _ = evaluate(grains, spins, box, law, friction, lists, memory, out, 0.0, False)
+    max_ov, _ = frictional_forces(
+        grains, spins, box, law, friction, lists, memory, out, (0.0, False, True)
+    )
     cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
     dt = min(rule.dt_start, cap)
     dt_min = DT_MIN_FRACTION * dt
@@ -117,8 +119,11 @@ def _relax(grains, spins, box, laws, lists, memory, rule, stop):
             return FireResult(NOT_FINITE, step, residual, max_ov), lists, memory[0]
         if disp > half_skin_sq:
             lists, memory = _rebuild(grains, box, law, lists, memory)
-        max_ov, _ = evaluate(grains, spins, box, law, friction, lists, memory, out, dt, True)
-        if (step + 1) % PERIOD_EVERY == 0:
+        renew = (step + 1) % PERIOD_EVERY == 0  # the bounds give the same forces, bit for bit
+        max_ov, _ = frictional_forces(
+            grains, spins, box, law, friction, lists, memory, out, (dt, True, renew)
+        )
+        if renew:
             cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
             dt = min(dt, cap)
         if max_ov > stop.overlap_limit:
