@@ -2,10 +2,12 @@
 
 In one run, on one core, medians of ``--repeats`` timings taken in alternation:
 
-- one damped step at a fixed dt on the settled pile of a polydisperse_flat packing
-  (N = 1180, seed 0), frictionless (:func:`granstudy.engine.dynamics.run_dynamics`)
-  and at ``--mu`` (:func:`granstudy.engine.friction_dynamics.run_frictional_dynamics`),
-  from the same positions at rest, per particle-step;
+- one damped step on the settled pile of a polydisperse_flat packing (N = 1180,
+  seed 0), frictionless (:func:`granstudy.engine.dynamics.run_dynamics`) and at
+  ``--mu`` (:func:`granstudy.engine.friction_dynamics.run_frictional_dynamics`),
+  from the same positions at rest, per particle-step: at a fixed dt (the
+  benchmarks' and LAMMPS's comparison: no step bounds computed) and with the
+  adaptive step at most that dt (the settling's: the bounds computed every step);
 - whole static packings (gas, settling, quench, verification) of seeds
   0 .. ``--seeds`` - 1, frictionless and at ``--mu``, per packing.
 
@@ -54,17 +56,19 @@ def main() -> None:
     work = Grains(packing.pos.copy(), np.zeros_like(packing.pos), packing.radius, packing.mass)
     grains, box, law = kernel_records(plain, work, packing.profile)
     dt = 5e-4
-    step_rule, stop = fixed_step_rules(plain.protocol, dt, args.steps)
+    fixed_rule, stop = fixed_step_rules(plain.protocol, dt, args.steps)
+    adaptive_rule = fixed_rule._replace(fixed_dt=0.0)
+    stop = stop._replace(t_max=1e9)  # the adaptive step may be shorter: count steps only
     friction = friction_record(rough)
     push = np.zeros((n, 2))
 
-    def frictionless() -> None:
+    def frictionless(step_rule) -> None:
         work.pos[:] = packing.pos
         work.vel[:] = 0.0
         run = dyn.run_dynamics(grains, box, law, plain.protocol.skin, step_rule, stop)
         assert run.steps == args.steps, run
 
-    def frictional() -> None:
+    def frictional(step_rule) -> None:
         work.pos[:] = packing.pos
         work.vel[:] = 0.0
         spins = sphere_spins(packing.radius, packing.mass)
@@ -74,14 +78,21 @@ def main() -> None:
         )
         assert run.steps == args.steps, run
 
-    frictionless(), frictional()  # compile / load the JIT cache
+    for rule in (fixed_rule, adaptive_rule):  # compile / load the JIT cache
+        frictionless(rule), frictional(rule)
     make_packing(rough, 0)
-    steps: dict[str, list[float]] = {"frictionless": [], "frictional": []}
+    kinds = [
+        (m, e, r)
+        for m, r in (("fixed", fixed_rule), ("adaptive", adaptive_rule))
+        for e in ("frictionless", "frictional")
+    ]
+    steps: dict[tuple[str, str], list[float]] = {(m, e): [] for m, e, _ in kinds}
     for _ in range(args.repeats):
-        for name, run in (("frictionless", frictionless), ("frictional", frictional)):
+        for mode, engine, rule in kinds:
+            run = frictionless if engine == "frictionless" else frictional
             tic = time.process_time()
-            run()
-            steps[name].append((time.process_time() - tic) / (args.steps * n))
+            run(rule)
+            steps[(mode, engine)].append((time.process_time() - tic) / (args.steps * n))
     packings: dict[str, list[float]] = {"frictionless": [], "frictional": []}
     for seed in range(args.seeds):
         for name, scenario in (("frictionless", plain), ("frictional", rough)):
@@ -91,12 +102,13 @@ def main() -> None:
     step = {k: statistics.median(v) for k, v in steps.items()}
     whole = {k: statistics.median(v) for k, v in packings.items()}
     print(f"{args.scenario}, N = {n}, mu = {args.mu:g}, one core, CPU time, medians")
-    print(
-        f"damped step, fixed dt = {dt:g}, {args.steps} steps x {args.repeats}: "
-        f"frictionless {step['frictionless'] * 1e9:.1f} ns, frictional "
-        f"{step['frictional'] * 1e9:.1f} ns per particle-step: "
-        f"ratio {step['frictional'] / step['frictionless']:.2f} (goal <= 1.6)"
-    )
+    for mode in ("fixed", "adaptive"):
+        a, b = step[(mode, "frictionless")], step[(mode, "frictional")]
+        print(
+            f"damped step, {mode} dt (<= {dt:g}), {args.steps} steps x {args.repeats}: "
+            f"frictionless {a * 1e9:.1f} ns, frictional {b * 1e9:.1f} ns per particle-step: "
+            f"ratio {b / a:.2f} (goal <= 1.6)"
+        )
     print(
         f"static packing, seeds 0-{args.seeds - 1}: frictionless {whole['frictionless']:.2f} s, "
         f"frictional {whole['frictional']:.2f} s: ratio "
