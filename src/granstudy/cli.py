@@ -85,7 +85,7 @@ def _make_packings(scenario: Scenario, outputs: dict[int, Path], skip_existing: 
             f"({log.wall_settle:.2f} s), quench {log.quench_steps} steps "
             f"({log.wall_quench:.2f} s{', rescued' if log.rescued else ''}) and "
             f"{log.newton_iterations} Newton steps; smallest step {log.smallest_step:.3g}; "
-            f"residual {packing.max_residual:.2e}; "
+            f"residual {packing.max_residual:.2e}{_torque_note(packing)}; "
             f"{len(packing.contacts.a)} contacts -> {out}",
             flush=True,
         )
@@ -94,6 +94,11 @@ def _make_packings(scenario: Scenario, outputs: dict[int, Path], skip_existing: 
         print(f"granstudy simulate: {failed_seeds_message(scenario.name, failed)}", file=sys.stderr)
         return 1
     return 0
+
+
+def _torque_note(packing) -> str:
+    """", torques 1.2e-10" for a frictional packing (its torque residual), else nothing."""
+    return "" if packing.angle is None else f", torques {packing.max_torque_residual:.2e}"
 
 
 def _written(outputs: dict[int, Path], kept: list[int], failed: list[int]) -> str:
