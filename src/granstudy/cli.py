@@ -97,7 +97,7 @@ def _make_packings(scenario: Scenario, outputs: dict[int, Path], skip_existing: 
 
 
 def _torque_note(packing) -> str:
-    """", torques 1.2e-10" for a frictional packing (its torque residual), else nothing."""
+    """ ", torques 1.2e-10" for a frictional packing (its torque residual), else nothing."""
     return "" if packing.angle is None else f", torques {packing.max_torque_residual:.2e}"
 
 

@@ -88,16 +88,8 @@ def run_fire(grains, box, law, skin, rule, stop):
             return FireResult(DONE, step, residual, max_ov)
         if step == stop.max_steps:
             break
-        if power > 0.0:
-            n_positive += 1
-            if n_positive > N_DELAY:
-                dt = min(dt * F_INC, cap)
-                alpha *= F_ALPHA
-        else:
-            n_positive = 0
-            if step >= N_DELAY:
-                dt = max(dt * F_DEC, dt_min)
-                alpha = ALPHA_START
+        n_positive, dt, alpha, passed = adapt(power, step, n_positive, dt, alpha, cap, dt_min)
+        if passed:
             _step_back(grains, out.force, box.g, dt)
         disp = _mix_and_move(grains, out.force, inv_mass, dt, alpha, power, lists.ref)
         if not disp <= box.width * box.width:  # NaN, or a jump across the box in one step
@@ -113,6 +105,27 @@ def run_fire(grains, box, law, skin, rule, stop):
             return FireResult(OVERLAP_BLOWUP, step, residual, max_ov)
         residual, power = _measure(out.force, grains.vel, inv_weight_sq)
     return FireResult(OUT_OF_BUDGET, stop.max_steps, residual, max_ov)
+
+
+@jit
+def adapt(power, step, n_positive, dt, alpha, cap, dt_min):
+    """FIRE's step and mixing after a step of power ``power``: (n_positive, dt, alpha, passed).
+
+    While the power is positive the step grows (to ``cap``) and the mixing fades, after
+    ``N_DELAY`` positive steps; otherwise the minimum was passed (``passed``, the caller
+    stops the motion): the count restarts and, after the first ``N_DELAY`` steps, the
+    step shrinks (to ``dt_min``) and the mixing is reset.
+    """
+    if power > 0.0:
+        n_positive += 1
+        if n_positive > N_DELAY:
+            dt = min(dt * F_INC, cap)
+            alpha *= F_ALPHA
+        return n_positive, dt, alpha, False
+    if step >= N_DELAY:
+        dt = max(dt * F_DEC, dt_min)
+        alpha = ALPHA_START
+    return 0, dt, alpha, True
 
 
 @jit

@@ -16,16 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP, PAIRS_PER_PARTICLE
-from .fire import (
-    ALPHA_START,
-    DT_MIN_FRACTION,
-    F_ALPHA,
-    F_DEC,
-    F_INC,
-    N_DELAY,
-    PERIOD_EVERY,
-    _step_cap,
-)
+from .fire import ALPHA_START, DT_MIN_FRACTION, PERIOD_EVERY, _step_cap, adapt
 from .forces import max_residual, undamped
 from .friction import frictional_forces, undamped_friction
 from .friction_dynamics import _rebuild, torque_residual
@@ -101,16 +92,8 @@ def _relax(grains, spins, box, laws, lists, memory, rule, stop):
             return FireResult(DONE, step, residual, max_ov), lists, memory[0]
         if step == stop.max_steps:
             break
-        if power > 0.0:
-            n_positive += 1
-            if n_positive > N_DELAY:
-                dt = min(dt * F_INC, cap)
-                alpha *= F_ALPHA
-        else:
-            n_positive = 0
-            if step >= N_DELAY:
-                dt = max(dt * F_DEC, dt_min)
-                alpha = ALPHA_START
+        n_positive, dt, alpha, passed = adapt(power, step, n_positive, dt, alpha, cap, dt_min)
+        if passed:
             _stop(grains, spins, out.force, box.g)
         disp = _mix_and_move(
             grains, spins, out, (inv_mass, inv_inertia), dt, alpha, power, lists.ref

@@ -13,7 +13,8 @@ from matplotlib.axes import Axes
 from . import readers, style
 
 
-def _legend(ax: Axes, title: str) -> None:
+def side_legend(ax: Axes, title: str) -> None:
+    """The panel's legend beside it, at its top right, under ``title``."""
     style.legend(
         ax,
         loc="upper left",
@@ -69,7 +70,7 @@ def draw_decomposition(
     ax.set_ylim(0.0, style.linear_top(curves, margin=1.05))
     ax.set_xlabel(r"$w = W/\langle W\rangle$")
     ax.set_ylabel(r"$\rho_{n_c} P_{n_c}(w)$")
-    _legend(ax, f"{title}\n{style.realizations_note(stats)}\n{count} particles")
+    side_legend(ax, f"{title}\n{style.realizations_note(stats)}\n{count} particles")
 
 
-__all__ = ["draw_decomposition"]
+__all__ = ["draw_decomposition", "side_legend"]

@@ -21,7 +21,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
 from . import network, readers, style
-from .decomposition import draw_decomposition
+from .decomposition import draw_decomposition, side_legend
 
 #: Height of panel (a)'s view, in units of the packing width (at least MIN_VIEW_HEIGHT d).
 NEAR_ASPECT = 0.25
@@ -101,17 +101,6 @@ def draw_bottom_network(ax: Axes, example: xr.Dataset) -> None:
         )
 
 
-def _legend(ax: Axes, title: str) -> None:
-    style.legend(
-        ax,
-        loc="upper left",
-        bbox_to_anchor=(1.02, 1.0),
-        title=title,
-        alignment="left",
-        borderaxespad=0.0,
-    )
-
-
 def w_extent(stats: xr.Dataset) -> float:
     """One w range for panels (b) to (e): wherever any of their densities is positive."""
     curves = []
@@ -156,7 +145,7 @@ def draw_own(ax: Axes, stats: xr.Dataset, k: int, ranges: str, w_max: float) -> 
     ax.set_ylim(0.0, style.linear_top(curves, margin=1.05))
     ax.set_xlabel(rf"$w = W/\langle W\rangle_{{n_c = {k}}}$")
     ax.set_ylabel(rf"$P_{k}(w)$")
-    _legend(
+    side_legend(
         ax,
         rf"$n_c = {k}$, own mean"
         "\n"
