@@ -282,12 +282,12 @@ def test_fire_step_cap_of_a_resting_disk():
     inv_mass = 1.0 / disk_mass(radius)
     omega2 = 1.5 * K * math.sqrt(r) * math.sqrt(EPS) * inv_mass[0]
     _, stiff, _, _ = forces(pos, vel, radius, WIDTH, G, 0.0, profile_of(Bottom()))
-    assert fire._step_cap(stiff, inv_mass, 1.0, 20.0) == pytest.approx(
+    assert fire.step_cap(stiff, inv_mass, 1.0, 20.0) == pytest.approx(
         2 * math.pi / math.sqrt(2 * omega2) / 20.0, rel=1e-12
     )
-    assert fire._step_cap(stiff, inv_mass, 1e-6, 20.0) == 1e-6  # dt_max is the larger bound
+    assert fire.step_cap(stiff, inv_mass, 1e-6, 20.0) == 1e-6  # dt_max is the larger bound
     _, stiff, _, _ = forces(pos + [0.0, 1.0], vel, radius, WIDTH, G, 0.0, profile_of(Bottom()))
-    assert fire._step_cap(stiff, inv_mass, 0.25, 20.0) == 0.25
+    assert fire.step_cap(stiff, inv_mass, 0.25, 20.0) == 0.25
 
 
 def test_contact_duration_by_stepping():

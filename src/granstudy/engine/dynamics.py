@@ -225,7 +225,7 @@ def _second_half(grains, out, inv_mass, half_dt, lists, ke_terms):
 
 
 @jit
-def _broken(ke, zlow, max_ov, stop):
+def broken_state(ke, zlow, max_ov, stop):
     """NOT_FINITE, OVERLAP_BLOWUP or ESCAPED when the state is broken, else RUNNING."""
     if not np.isfinite(ke) or not np.isfinite(zlow):
         return NOT_FINITE
@@ -237,7 +237,7 @@ def _broken(ke, zlow, max_ov, stop):
 
 
 @jit
-def _lowest_z(pos):
+def lowest_z(pos):
     """The lowest particle centre (d)."""
     zlow = np.inf
     for i in range(pos.shape[0]):
@@ -324,7 +324,7 @@ def _run_dynamics(grains, box, law, lists, ke, step_rule, stop):
     ke = ke / n
     residual = np.nan
     min_dt = dt
-    zlow = _lowest_z(grains.pos)
+    zlow = lowest_z(grains.pos)
     status = RUNNING
     while status == RUNNING:
         if t >= stop.t_max or step >= stop.max_steps:
@@ -354,7 +354,7 @@ def _run_dynamics(grains, box, law, lists, ke, step_rule, stop):
         max_ov, qmax = compute_forces(grains, box, slow, lists, out, adaptive)
         max_ov = max(max_ov, wall_ov)
         ke, zlow, w2 = _second_half(grains, out, inv_mass, 0.5 * dt, lists, ke_terms)
-        status = _broken(ke, zlow, max_ov, stop)
+        status = broken_state(ke, zlow, max_ov, stop)
         if status != RUNNING or t < stop.t_min:
             pass
         elif stop.ke_tol > 0.0 and ke <= stop.ke_tol:

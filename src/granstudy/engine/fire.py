@@ -75,7 +75,7 @@ def run_fire(grains, box, law, skin, rule, stop):
     inv_mass = 1.0 / grains.mass
     inv_weight_sq = inv_mass * inv_mass / (box.g * box.g)  # 1 / (m_i g)^2, for the residual
     max_ov, _ = compute_forces(grains, box, static, lists, out, True)
-    cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
+    cap = step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
     dt = min(rule.dt_start, cap)
     dt_min = DT_MIN_FRACTION * dt
     alpha = ALPHA_START
@@ -99,7 +99,7 @@ def run_fire(grains, box, law, skin, rule, stop):
         renew = (step + 1) % PERIOD_EVERY == 0  # the bounds give the same forces, bit for bit
         max_ov, _ = compute_forces(grains, box, static, lists, out, renew)
         if renew:
-            cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
+            cap = step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
             dt = min(dt, cap)
         if max_ov > stop.overlap_limit:
             return FireResult(OVERLAP_BLOWUP, step, residual, max_ov)
@@ -182,7 +182,7 @@ def _mix_and_move(grains, force, inv_mass, dt, alpha, power, ref):
 
 
 @jit
-def _step_cap(stiff, inv_mass, dt_max, steps_per_period):
+def step_cap(stiff, inv_mass, dt_max, steps_per_period):
     """min(dt_max, T / steps_per_period), T the fastest vibration's period (dt_max: no contact)."""
     w2 = 0.0
     for i in range(stiff.shape[0]):

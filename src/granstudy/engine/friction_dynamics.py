@@ -28,9 +28,9 @@ from .dynamics import (
     OUT_OF_BUDGET,
     PAIRS_PER_PARTICLE,
     RUNNING,
-    _broken,
-    _lowest_z,
+    broken_state,
     choose_dt,
+    lowest_z,
     step_from_bounds,
 )
 from .forces import max_residual, undamped
@@ -158,7 +158,7 @@ def _second_half(grains, spins, out, inv_mass, inv_inertia, half_dt):
 
 
 @jit
-def _rebuild(grains, box, law, lists, memory):
+def rebuild_carrying(grains, box, law, lists, memory):
     """Rebuild the lists, carrying the pairs' displacements over; returns (lists, memory)."""
     xi, bottom_xi, history, push = memory
     store_history(lists.pair_idx, lists.n_pairs, xi, history)
@@ -190,7 +190,7 @@ def _run(grains, spins, box, law, friction, lists, memory, step_rule, stop):
     ke = np.nan
     residual = np.nan
     min_dt = dt
-    zlow = _lowest_z(grains.pos)
+    zlow = lowest_z(grains.pos)
     status = RUNNING
     while status == RUNNING:
         if t >= stop.t_max or step >= stop.max_steps:
@@ -204,13 +204,13 @@ def _run(grains, spins, box, law, friction, lists, memory, step_rule, stop):
             status = NOT_FINITE
             break
         if disp > half_skin_sq:
-            lists, memory = _rebuild(grains, box, law, lists, memory)
+            lists, memory = rebuild_carrying(grains, box, law, lists, memory)
             rebuilds += 1
         max_ov, qmax = frictional_forces(
             grains, spins, box, law, friction, lists, memory, out, (dt, True, adaptive)
         )
         ke, zlow, w2 = _second_half(grains, spins, out, inv_mass, inv_inertia, 0.5 * dt)
-        status = _broken(ke, zlow, max_ov, stop)
+        status = broken_state(ke, zlow, max_ov, stop)
         if status != RUNNING or t < stop.t_min:
             pass
         elif stop.ke_tol > 0.0 and ke <= stop.ke_tol:

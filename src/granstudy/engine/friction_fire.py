@@ -16,10 +16,10 @@ import numpy as np
 
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP, PAIRS_PER_PARTICLE
-from .fire import ALPHA_START, DT_MIN_FRACTION, PERIOD_EVERY, _step_cap, adapt
+from .fire import ALPHA_START, DT_MIN_FRACTION, PERIOD_EVERY, adapt, step_cap
 from .forces import max_residual, undamped
 from .friction import frictional_forces, undamped_friction
-from .friction_dynamics import _rebuild, torque_residual
+from .friction_dynamics import rebuild_carrying, torque_residual
 from .hertz import bottom_pieces
 from .neighbours import set_up_lists
 from .records import FireResult, FrictionForces
@@ -79,7 +79,7 @@ def _relax(grains, spins, box, laws, lists, memory, rule, stop):
     max_ov, _ = frictional_forces(
         grains, spins, box, law, friction, lists, memory, out, (0.0, False, True)
     )
-    cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
+    cap = step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
     dt = min(rule.dt_start, cap)
     dt_min = DT_MIN_FRACTION * dt
     alpha = ALPHA_START
@@ -101,13 +101,13 @@ def _relax(grains, spins, box, laws, lists, memory, rule, stop):
         if not disp <= box.width * box.width:
             return FireResult(NOT_FINITE, step, residual, max_ov), lists, memory[0]
         if disp > half_skin_sq:
-            lists, memory = _rebuild(grains, box, law, lists, memory)
+            lists, memory = rebuild_carrying(grains, box, law, lists, memory)
         renew = (step + 1) % PERIOD_EVERY == 0  # the bounds give the same forces, bit for bit
         max_ov, _ = frictional_forces(
             grains, spins, box, law, friction, lists, memory, out, (dt, True, renew)
         )
         if renew:
-            cap = _step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
+            cap = step_cap(out.stiff, inv_mass, rule.dt_max, rule.steps_per_period)
             dt = min(dt, cap)
         if max_ov > stop.overlap_limit:
             return FireResult(OVERLAP_BLOWUP, step, residual, max_ov), lists, memory[0]
