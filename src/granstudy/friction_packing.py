@@ -14,8 +14,9 @@ frictionless protocol (:mod:`granstudy.packing`), with the frictional engine:
 3. verify from the contact list: both residuals, and |f_t| <= mu f_n at every
    contact.
 
-There is no Newton polish (its Hessian has no tangential springs) and no rescue:
-a quench that spends ``protocol.max_quench_steps`` raises :class:`PackingError`
+There is no Newton polish (its Hessian has no tangential springs).  A FIRE that
+spends ``protocol.max_quench_steps`` is restarted once from where it stopped (the
+log's ``rescued``); one that spends that budget too raises :class:`PackingError`
 with the seed, the residual reached and the field to change.
 """
 
@@ -48,6 +49,8 @@ from .params import Scenario
 from .quench import FIRE_STEPS_PER_PERIOD
 from .statics import static_residual, torque_residual
 
+#: A frictional FIRE that spends its budget is restarted this many times (see _quench).
+FIRE_RESTARTS = 1
 #: Coulomb's |f_t| <= mu f_n is verified to this relative rounding.
 COULOMB_ROUNDING = 1e-12
 #: The moment of inertia of a disk is this times m r^2: the grains are spheres in a plane
@@ -121,11 +124,10 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
         )
     wall_settle = time.perf_counter() - tic
     tic = time.perf_counter()
-    quench_steps = 0
+    quench_steps, restarted = 0, False
     if proto.quench:
-        quench_steps = _quench(
-            scenario, seed, (grains, spins, box, law, friction, history), stop, run
-        )
+        system = (grains, spins, box, law, friction, history)
+        quench_steps, restarted = _quench(scenario, seed, system, stop, run)
     wall_quench = time.perf_counter() - tic
     wrap_x(state.pos, scenario.width)
     contacts = frictional_contact_list(grains, box, law, friction, history)
@@ -140,6 +142,7 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
         wall_quench,
         float(run.kinetic_energy),
         float(run.min_dt),
+        rescued=restarted,
     )
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(
@@ -158,8 +161,15 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
     )
 
 
-def _quench(scenario: Scenario, seed: int, system: tuple, stop, run) -> int:
-    """FIRE over positions and angles to ``force_tol``, in place; returns its steps."""
+def _quench(scenario: Scenario, seed: int, system: tuple, stop, run) -> tuple[int, bool]:
+    """FIRE over positions and angles to ``force_tol``, in place: (its steps, restarted).
+
+    A FIRE that spends ``protocol.max_quench_steps`` is restarted once from where it
+    stopped, with a budget of its own (docs/protocol.md#friction): a slow mode of a
+    pile with many sticking contacts (mu = 10) keeps converging, only slowly, and a
+    restart's fresh step and mixing take it on.  Quenches that converge in their
+    budget never reach it.
+    """
     proto = scenario.protocol
     grains, spins, box, law, friction, history = system
     rule = make(
@@ -169,19 +179,22 @@ def _quench(scenario: Scenario, seed: int, system: tuple, stop, run) -> int:
         steps_per_period=FIRE_STEPS_PER_PERIOD,
     )
     fire_stop = stop._replace(force_tol=proto.force_tol, max_steps=proto.max_quench_steps)
-    result = run_frictional_fire(
-        grains, spins, box, law, friction, history, proto.skin, rule, fire_stop
-    )
-    raise_for(result.status, "quench", run.time, result.steps, scenario, seed, result.max_overlap)
-    if result.status != dyn.DONE:
-        raise PackingError(
-            f"scenario {scenario.name!r}, seed {seed}: the frictional quench did not converge: "
-            f"after {result.steps} FIRE steps (protocol.max_quench_steps = "
-            f"{proto.max_quench_steps}) the residual (forces in m g, torques in m g d) is "
-            f"{result.residual:.3g} > force_tol = {proto.force_tol:g}; raise "
-            "protocol.max_quench_steps or loosen protocol.force_tol"
+    steps = 0
+    for attempt in range(1 + FIRE_RESTARTS):
+        result = run_frictional_fire(
+            grains, spins, box, law, friction, history, proto.skin, rule, fire_stop
         )
-    return int(result.steps)
+        steps += int(result.steps)
+        raise_for(result.status, "quench", run.time, steps, scenario, seed, result.max_overlap)
+        if result.status == dyn.DONE:
+            return steps, attempt > 0
+    raise PackingError(
+        f"scenario {scenario.name!r}, seed {seed}: the frictional quench did not converge: "
+        f"after {steps} FIRE steps ({1 + FIRE_RESTARTS} runs of protocol.max_quench_steps = "
+        f"{proto.max_quench_steps}) the residual (forces in m g, torques in m g d) is "
+        f"{result.residual:.3g} > force_tol = {proto.force_tol:g}; raise "
+        "protocol.max_quench_steps or loosen protocol.force_tol"
+    )
 
 
 def _verify(
