@@ -15,9 +15,10 @@ frictionless protocol (:mod:`granstudy.packing`), with the frictional engine:
    contact.
 
 There is no Newton polish (its Hessian has no tangential springs).  A FIRE that
-spends ``protocol.max_quench_steps`` is restarted once from where it stopped (the
-log's ``rescued``); one that spends that budget too raises :class:`PackingError`
-with the seed, the residual reached and the field to change.
+spends ``protocol.max_quench_steps`` is rescued (the log's ``rescued``): damped
+dynamics from where it stopped, then FIRE again with a budget of its own; one that
+spends that budget too raises :class:`PackingError` with the seed, the residuals
+reached and the field to change.
 """
 
 from __future__ import annotations
@@ -49,8 +50,9 @@ from .params import Scenario
 from .quench import FIRE_STEPS_PER_PERIOD
 from .statics import static_residual, torque_residual
 
-#: A frictional FIRE that spends its budget is restarted this many times (see _quench).
-FIRE_RESTARTS = 1
+#: The rescue's damped dynamics stop at this mean kinetic energy per disk (m0 g d), or at
+#: protocol.settle_max_time (see _quench).
+RESCUE_KINETIC_ENERGY = 1e-8
 #: Coulomb's |f_t| <= mu f_n is verified to this relative rounding.
 COULOMB_ROUNDING = 1e-12
 #: The moment of inertia of a disk is this times m r^2: the grains are spheres in a plane
@@ -100,14 +102,7 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
     friction = friction_record(scenario)
     history = empty_history(len(state.radius), bottom_pieces(box.arcs))
     stop = stop_rule(scenario, profile, float(np.min(state.radius)))
-    step_rule = make(
-        StepRule,
-        fixed_dt=proto.time_step if proto.time_step is not None else 0.0,
-        dt_max=proto.dt_max,
-        steps_per_period=proto.steps_per_period,
-        steps_per_collision=proto.steps_per_collision,
-        bottom_substeps=1,
-    )
+    step_rule = _step_rule(proto)
     tic = time.perf_counter()
     push = np.zeros_like(state.pos)
     run = run_frictional_dynamics(
@@ -162,38 +157,72 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
 
 
 def _quench(scenario: Scenario, seed: int, system: tuple, stop, run) -> tuple[int, bool]:
-    """FIRE over positions and angles to ``force_tol``, in place: (its steps, restarted).
+    """FIRE over positions and angles to ``force_tol``, in place: (its steps, rescued).
 
-    A FIRE that spends ``protocol.max_quench_steps`` is restarted once from where it
-    stopped, with a budget of its own (docs/protocol.md#friction): a slow mode of a
-    pile with many sticking contacts (mu = 10) keeps converging, only slowly, and a
-    restart's fresh step and mixing take it on.  Quenches that converge in their
-    budget never reach it.
+    A FIRE that spends ``protocol.max_quench_steps`` is rescued (docs/protocol.md#friction):
+    damped dynamics from where it stopped, until the kinetic energy per disk is below
+    ``RESCUE_KINETIC_ENERGY`` or ``protocol.settle_max_time`` has passed, then FIRE again
+    with a budget of its own.  Quenches that converge within their budget never reach it.
     """
     proto = scenario.protocol
     grains, spins, box, law, friction, history = system
+    fire_stop = stop._replace(force_tol=proto.force_tol, max_steps=proto.max_quench_steps)
+    result = _fire(proto, system, run.last_dt, fire_stop)
+    steps = int(result.steps)
+    raise_for(result.status, "quench", run.time, steps, scenario, seed, result.max_overlap)
+    if result.status == dyn.DONE:
+        return steps, False
+    first = result.residual
+    grains.vel[:, :] = 0.0
+    spins.omega[:] = 0.0
+    calm = stop._replace(
+        t_min=proto.settle_min_time,
+        t_max=proto.settle_max_time,
+        ke_tol=RESCUE_KINETIC_ENERGY,
+        force_tol=0.0,
+    )
+    push = np.zeros_like(grains.pos)
+    settle = run_frictional_dynamics(
+        grains, spins, box, law, friction, history, push, proto.skin, _step_rule(proto), calm
+    )
+    raise_for(
+        settle.status, "rescue", settle.time, settle.steps, scenario, seed, settle.max_overlap
+    )
+    result = _fire(proto, system, settle.last_dt, fire_stop)
+    steps += int(result.steps)
+    raise_for(result.status, "quench", run.time, steps, scenario, seed, result.max_overlap)
+    if result.status == dyn.DONE:
+        return steps, True
+    raise PackingError(
+        f"scenario {scenario.name!r}, seed {seed}: the frictional quench did not converge: "
+        f"FIRE reached {first:.3g} in protocol.max_quench_steps = {proto.max_quench_steps} "
+        f"steps and, after {settle.time:.3g} time units of damped dynamics, {result.residual:.3g} "
+        f"(forces in m g, torques in m g d) > force_tol = {proto.force_tol:g}; raise "
+        "protocol.max_quench_steps or loosen protocol.force_tol"
+    )
+
+
+def _fire(proto, system: tuple, dt_start: float, stop):
+    """One frictional FIRE run in place, starting at the step ``dt_start``."""
+    grains, spins, box, law, friction, history = system
     rule = make(
         FireRule,
-        dt_start=run.last_dt,
+        dt_start=dt_start,
         dt_max=proto.fire_dt_max,
         steps_per_period=FIRE_STEPS_PER_PERIOD,
     )
-    fire_stop = stop._replace(force_tol=proto.force_tol, max_steps=proto.max_quench_steps)
-    steps = 0
-    for attempt in range(1 + FIRE_RESTARTS):
-        result = run_frictional_fire(
-            grains, spins, box, law, friction, history, proto.skin, rule, fire_stop
-        )
-        steps += int(result.steps)
-        raise_for(result.status, "quench", run.time, steps, scenario, seed, result.max_overlap)
-        if result.status == dyn.DONE:
-            return steps, attempt > 0
-    raise PackingError(
-        f"scenario {scenario.name!r}, seed {seed}: the frictional quench did not converge: "
-        f"after {steps} FIRE steps ({1 + FIRE_RESTARTS} runs of protocol.max_quench_steps = "
-        f"{proto.max_quench_steps}) the residual (forces in m g, torques in m g d) is "
-        f"{result.residual:.3g} > force_tol = {proto.force_tol:g}; raise "
-        "protocol.max_quench_steps or loosen protocol.force_tol"
+    return run_frictional_fire(grains, spins, box, law, friction, history, proto.skin, rule, stop)
+
+
+def _step_rule(proto) -> StepRule:
+    """The damped dynamics' step rule of the protocol (no bottom sub-cycling)."""
+    return make(
+        StepRule,
+        fixed_dt=proto.time_step if proto.time_step is not None else 0.0,
+        dt_max=proto.dt_max,
+        steps_per_period=proto.steps_per_period,
+        steps_per_collision=proto.steps_per_collision,
+        bottom_substeps=1,
     )
 
 
