@@ -119,10 +119,10 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
         )
     wall_settle = time.perf_counter() - tic
     tic = time.perf_counter()
-    quench_steps, restarted = 0, False
+    quench_steps, rescued = 0, False
     if proto.quench:
         system = (grains, spins, box, law, friction, history)
-        quench_steps, restarted = _quench(scenario, seed, system, stop, run)
+        quench_steps, rescued = _quench(scenario, seed, system, stop, run)
     wall_quench = time.perf_counter() - tic
     wrap_x(state.pos, scenario.width)
     contacts = frictional_contact_list(grains, box, law, friction, history)
@@ -137,7 +137,7 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
         wall_quench,
         float(run.kinetic_energy),
         float(run.min_dt),
-        rescued=restarted,
+        rescued=rescued,
     )
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(
