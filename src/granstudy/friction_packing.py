@@ -127,18 +127,7 @@ def make_frictional_packing(scenario: Scenario, seed: int) -> Packing:
     wrap_x(state.pos, scenario.width)
     contacts = frictional_contact_list(grains, box, law, friction, history)
     res, torque_res = _verify(scenario, seed, contacts, state.mass, state.radius)
-    log = RunLog(
-        run.time,
-        int(run.steps),
-        int(run.rebuilds),
-        run.status == dyn.DONE,
-        int(quench_steps),
-        wall_settle,
-        wall_quench,
-        float(run.kinetic_energy),
-        float(run.min_dt),
-        rescued=rescued,
-    )
+    log = RunLog.of(run, quench_steps, (wall_settle, wall_quench), rescued=rescued)
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(
         scenario,

@@ -62,6 +62,31 @@ class RunLog:
     #: FIRE stalled and the rescue made the packing (docs/protocol.md#rescue-at-a-join).
     rescued: bool = False
 
+    @classmethod
+    def of(
+        cls,
+        run: DynamicsResult,
+        quench_steps: int,
+        walls: tuple[float, float],
+        newton_iterations: int = 0,
+        rescued: bool = False,
+    ) -> RunLog:
+        """The log of a protocol run: the settling's result, the quench's steps, the wall times
+        (settle, quench) in seconds, Newton's steps kept and whether the quench was rescued."""
+        return cls(
+            run.time,
+            int(run.steps),
+            int(run.rebuilds),
+            run.status == dyn.DONE,
+            int(quench_steps),
+            walls[0],
+            walls[1],
+            float(run.kinetic_energy),
+            float(run.min_dt),
+            int(newton_iterations),
+            rescued,
+        )
+
 
 @dataclass(frozen=True)
 class Packing:
@@ -212,19 +237,7 @@ def make_packing(scenario: Scenario, seed: int) -> Packing:
             f"scenario {scenario.name!r}, seed {seed}: the final packing is not static: residual "
             f"{res:.3g} > force_tol = {proto.force_tol:g}"
         )
-    log = RunLog(
-        run.time,
-        int(run.steps),
-        int(run.rebuilds),
-        run.status == dyn.DONE,
-        int(quench_steps),
-        wall_settle,
-        wall_quench,
-        float(run.kinetic_energy),
-        float(run.min_dt),
-        int(newton_iterations),
-        rescued,
-    )
+    log = RunLog.of(run, quench_steps, (wall_settle, wall_quench), newton_iterations, rescued)
     height = state.pos[:, 1] - profile.height(state.pos[:, 0])
     return Packing(
         scenario, seed, profile, state.pos, state.radius, state.mass, height, contacts, res, log

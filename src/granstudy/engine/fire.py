@@ -164,11 +164,7 @@ def _mix_and_move(grains, force, inv_mass, dt, alpha, power, ref):
         vel[i, 1] += h * force[i, 1]
         v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1]
         f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1]
-    keep = 1.0
-    mix = 0.0
-    if power > 0.0 and f2 > 0.0:
-        keep = 1.0 - alpha
-        mix = alpha * np.sqrt(v2 / f2)
+    keep, mix = mixing(power, alpha, v2, f2)
     disp = 0.0
     for i in range(n):
         vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0]
@@ -179,6 +175,17 @@ def _mix_and_move(grains, force, inv_mass, dt, alpha, power, ref):
         dz = pos[i, 1] - ref[i, 1]
         disp = max(disp, dx * dx + dz * dz)
     return disp
+
+
+@jit
+def mixing(power, alpha, v2, f2):
+    """FIRE's velocity mixing v <- keep v + mix F: (keep, mix), for |v|^2 = v2, |F|^2 = f2.
+
+    (1 - alpha, alpha |v| / |F|) while the power is positive, else no mixing.
+    """
+    if power > 0.0 and f2 > 0.0:
+        return 1.0 - alpha, alpha * np.sqrt(v2 / f2)
+    return 1.0, 0.0
 
 
 @jit

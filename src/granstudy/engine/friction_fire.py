@@ -16,7 +16,7 @@ import numpy as np
 
 from ._jit import jit
 from .dynamics import DONE, NOT_FINITE, OUT_OF_BUDGET, OVERLAP_BLOWUP, PAIRS_PER_PARTICLE
-from .fire import ALPHA_START, DT_MIN_FRACTION, PERIOD_EVERY, adapt, step_cap
+from .fire import ALPHA_START, DT_MIN_FRACTION, PERIOD_EVERY, adapt, mixing, step_cap
 from .forces import max_residual, undamped
 from .friction import frictional_forces, undamped_friction
 from .friction_dynamics import rebuild_carrying, torque_residual
@@ -151,11 +151,7 @@ def _mix_and_move(grains, spins, out, inverse_masses, dt, alpha, power, ref):
         lever_force = torque[i] / radius[i] if inv_inertia[i] > 0.0 else 0.0
         v2 += vel[i, 0] * vel[i, 0] + vel[i, 1] * vel[i, 1] + spin * spin
         f2 += force[i, 0] * force[i, 0] + force[i, 1] * force[i, 1] + lever_force * lever_force
-    keep = 1.0
-    mix = 0.0
-    if power > 0.0 and f2 > 0.0:
-        keep = 1.0 - alpha
-        mix = alpha * np.sqrt(v2 / f2)
+    keep, mix = mixing(power, alpha, v2, f2)
     disp = 0.0
     for i in range(n):
         vel[i, 0] = keep * vel[i, 0] + mix * force[i, 0]
